@@ -1,1 +1,16 @@
+//! The model: agents, oriented edges, held edge-weight signals, and the network file that
+//! names them. Everything here is data as the user wrote it, enclosed exactly (see
+//! [`decimal`]); no analysis happens in this module.
 
+pub mod decimal;
+pub mod error;
+pub mod fixture;
+pub mod graph;
+pub mod network;
+pub mod signals;
+
+pub use decimal::{parse_decimal, Decimal};
+pub use error::{InputError, Location};
+pub use graph::{Edge, Graph};
+pub use network::{load_network, CertifySection, InputFile, Network};
+pub use signals::{Hold, Signals};

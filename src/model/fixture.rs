@@ -1,0 +1,1 @@
+//! Generators of the fixtures shipped in fixtures/.
