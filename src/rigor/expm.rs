@@ -1,0 +1,1 @@
+//! Matrix exponential enclosures (issue B).

@@ -1,0 +1,16 @@
+//! The interval layer: everything a certificate claims is proved here.
+//!
+//! Floating point (nalgebra) may appear in this module only to *propose* a number (a shift, a
+//! test vector); every returned bound is the result of interval arithmetic (inari) and holds
+//! for every real matrix or signal inside the given enclosures.
+
+pub mod cholesky;
+pub mod eigen;
+pub mod expm;
+pub mod log;
+pub mod matrix;
+pub mod scalar;
+pub mod window;
+
+pub use inari::Interval;
+pub use matrix::IMatrix;

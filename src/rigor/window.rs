@@ -1,0 +1,139 @@
+//! Integrals of held (zero-order-hold) edge-weight signals over windows, enclosed.
+//!
+//! `Cum_e(x) = ∫_{t_0}^{x} w_e(s) ds` is piecewise affine, non-decreasing and Lipschitz with
+//! constant `W = max_{i,e} sup w_e(t_i)`. At the samples `C_i = Σ_{j<i} w_j (t_{j+1} − t_j)` is
+//! enclosed by interval sums. Between samples, for a true `x` near segment `j` we use the
+//! affine piece `f_j(x) = C_j + w_j (x − t_j)`: if `x` is in the segment, `Cum(x) = f_j(x)`;
+//! if `x` lies outside it by at most `d`, then `|Cum(x) − f_j(x)| ≤ 2 W d`. Sample times are
+//! themselves enclosures (inexact decimals), so `d` is computed from the enclosures and the
+//! widening `[−2Wd, 2Wd]` is added. Periodic signals extend by `Cum(x + τ) = Cum(x) + C_N`.
+
+use inari::Interval;
+
+use crate::model::Signals;
+
+use super::scalar::{iv, point};
+
+/// Enclosures of the cumulative integrals of a held signal, ready for window queries.
+#[derive(Clone, Debug)]
+pub struct CumulativeIntegrals {
+    /// Sample times `t_0 … t_N` (including the end), enclosed.
+    pub times: Vec<Interval>,
+    /// Nearest floats of the times, for locating segments.
+    pub nominal_times: Vec<f64>,
+    /// `cum[i][e]` encloses `∫_{t_0}^{t_i} w_e`, `i = 0 … N`.
+    pub cum: Vec<Vec<Interval>>,
+    /// Weight enclosures per segment (copied from the signals).
+    pub weights: Vec<Vec<Interval>>,
+    /// `W`: upper bound on every weight.
+    pub w_max: f64,
+    /// Period `τ = t_N − t_0` (enclosed), when periodic.
+    pub period: Option<Interval>,
+    pub edges: usize,
+}
+
+impl CumulativeIntegrals {
+    pub fn new(s: &Signals) -> Self {
+        let mut times: Vec<Interval> = s.times.iter().map(|d| d.enclosure).collect();
+        times.push(s.end.enclosure);
+        let mut nominal_times: Vec<f64> = s.times.iter().map(|d| d.nearest).collect();
+        nominal_times.push(s.end.nearest);
+        let m = s.weights.first().map_or(0, |r| r.len());
+        let mut cum = Vec::with_capacity(times.len());
+        let mut acc = vec![point(0.0); m];
+        cum.push(acc.clone());
+        let mut w_max: f64 = 0.0;
+        for i in 0..s.weights.len() {
+            // Segment lengths are positive by validation; clamp the enclosure to ≥ 0.
+            let h = times[i + 1] - times[i];
+            let h = iv(h.inf().max(0.0), h.sup());
+            for e in 0..m {
+                let w = s.weights[i][e];
+                w_max = w_max.max(w.sup());
+                acc[e] = w.mul_add(h, acc[e]);
+            }
+            cum.push(acc.clone());
+        }
+        let period = s.periodic.then(|| times[times.len() - 1] - times[0]);
+        CumulativeIntegrals {
+            times,
+            nominal_times,
+            cum,
+            weights: s.weights.clone(),
+            w_max,
+            period,
+            edges: m,
+        }
+    }
+
+    /// Number of segments `N`.
+    pub fn segments(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// Encloses `Cum_e(x)` for every true `x ∈ X` (enclosed). On a finite horizon `Cum` is
+    /// extended by constants outside `[t_0, t_N]` (still monotone and `W`-Lipschitz, so the
+    /// widening argument holds); periodic signals wrap. Writes one enclosure per edge into `out`.
+    pub fn cum_at(&self, x: Interval, out: &mut [Interval]) {
+        let n = self.segments();
+        let (t0, tn) = (self.nominal_times[0], self.nominal_times[n]);
+        let mut x = x;
+        let mut wraps = 0i64;
+        if let Some(tau) = self.period {
+            // Shift X into [t_0, t_N] (nominally); each shift adds or removes one C_N.
+            while x.mid() >= tn {
+                x = x - tau;
+                wraps += 1;
+            }
+            while x.mid() < t0 {
+                x = x + tau;
+                wraps -= 1;
+            }
+        }
+        // Segment j with t_j ≤ mid(X) < t_{j+1} (nominally), clamped into range.
+        let xm = x.mid();
+        let j = match self.nominal_times.partition_point(|&t| t <= xm) {
+            0 => 0,
+            k => (k - 1).min(n - 1),
+        };
+        let (tj, tj1) = (self.times[j], self.times[j + 1]);
+        // d: how far a true x in X can be outside a true segment [t_j, t_{j+1}].
+        let d = (tj.sup() - x.inf()).max(x.sup() - tj1.inf()).max(0.0);
+        let widen = if d > 0.0 {
+            let r = (point(2.0 * self.w_max) * point(d)).sup();
+            iv(-r, r)
+        } else {
+            point(0.0)
+        };
+        let off = x - tj;
+        for (e, o) in out.iter_mut().enumerate().take(self.edges) {
+            let mut v = self.weights[j][e].mul_add(off, self.cum[j][e]) + widen;
+            if wraps != 0 {
+                v = v + point(wraps as f64) * self.cum[n][e];
+            }
+            *o = v;
+        }
+    }
+
+    /// Encloses `∫_{t0}^{t0+T} w_e` for every true `t0 ∈ S` and true window `T ∈ T_iv`
+    /// (enclosed): lower end `Cum(S.inf + T.inf) − Cum(S.sup)`, upper end
+    /// `Cum(S.sup + T.sup) − Cum(S.inf)`, by monotonicity of `Cum`; clamped at ≥ 0.
+    pub fn window_integral(&self, s: Interval, t: Interval, out: &mut [Interval]) {
+        let m = self.edges;
+        let mut a = vec![point(0.0); m];
+        let mut b = vec![point(0.0); m];
+        let mut c = vec![point(0.0); m];
+        let mut d = vec![point(0.0); m];
+        let lo_end = point(s.inf()) + point(t.inf());
+        let hi_end = point(s.sup()) + point(t.sup());
+        self.cum_at(point(lo_end.inf()), &mut a);
+        self.cum_at(point(s.sup()), &mut b);
+        self.cum_at(point(hi_end.sup()), &mut c);
+        self.cum_at(point(s.inf()), &mut d);
+        for e in 0..m {
+            let lo = (a[e] - b[e]).inf().max(0.0);
+            let hi = (c[e] - d[e]).sup().max(lo);
+            out[e] = iv(lo, hi);
+        }
+    }
+}
