@@ -8,9 +8,11 @@ pub mod fixture;
 pub mod graph;
 pub mod network;
 pub mod signals;
+pub mod tree;
 
 pub use decimal::{parse_decimal, Decimal};
 pub use error::{InputError, Location};
 pub use graph::{Edge, Graph};
 pub use network::{load_network, CertifySection, InputFile, Network};
 pub use signals::{Hold, Signals};
+pub use tree::TreeCoords;

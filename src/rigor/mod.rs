@@ -9,6 +9,7 @@ pub mod eigen;
 pub mod expm;
 pub mod log;
 pub mod matrix;
+pub mod pe;
 pub mod scalar;
 pub mod window;
 
