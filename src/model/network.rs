@@ -1,8 +1,17 @@
 //! The network file (`network.toml`, DESIGN.md §5) and its loading.
 
+use std::fmt::Write as _;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use super::{Decimal, Graph, InputError, Signals};
+use inari::Interval;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::decimal::{parse_toml_number, DecimalError};
+use super::signals::{is_negative, load_signals, relative_band, sha256_hex};
+use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
 /// The optional `[certify]` section.
 #[derive(Clone, Debug, Default)]
@@ -36,8 +45,686 @@ pub struct Network {
     pub inputs: Vec<InputFile>,
 }
 
-/// Reads and validates `network.toml` and the signals file it names.
+/// The file name used in errors about command-line overrides (`--gain`, `--window`, `--tree`).
+pub const COMMAND_LINE: &str = "command line";
+
+/// Most nodes accepted from a count (`nodes = n`); guards against absurd allocations.
+pub const MAX_NODES: i64 = 1_000_000;
+
+/// Reads and validates `network.toml` and the signals file it names (DESIGN.md §5).
+///
+/// Every number is entered exactly from its source text (see [`super::decimal`]). Each file
+/// is read once; `inputs` holds the network file (path as given) and the signals file (path
+/// as written in `signals.file`), each with the SHA-256 of the bytes that were parsed.
+///
+/// `signals.hold` may be omitted: it then means `"zoh"`, the only hold model there is, so
+/// this is not a guess. Every other refusal is an [`InputError`] naming the file and the line
+/// or field; this function never panics on bad input.
 pub fn load_network(path: &Path) -> Result<Network, InputError> {
-    let _ = path;
-    todo!("parse network.toml")
+    let bytes = std::fs::read(path)
+        .map_err(|e| InputError::file(path, format!("cannot read the network file: {e}")))?;
+    let net_sha = sha256_hex(&bytes);
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
+        InputError::line(path, line, None, "the network file is not valid UTF-8")
+    })?;
+    let src = Source::new(path, text);
+    let raw: RawNetwork = toml::from_str(text).map_err(|e| src.toml_error(&e))?;
+
+    let name = src.required(raw.name.as_ref(), "name", None)?;
+    if name.get_ref().trim().is_empty() {
+        return Err(src.field_at("name", name.span(), "must not be empty"));
+    }
+    let gain_raw = src.required(raw.gain.as_ref(), "gain", None)?;
+    let gain = src.number(gain_raw, "gain")?;
+    check_gain_at(&gain, path, "gain", Some(src.line_of(gain_raw.span())))?;
+
+    let graph = src.graph(raw.nodes.as_ref(), raw.edges.as_ref())?;
+
+    let sig_raw = src.required(raw.signals.as_ref(), "signals", None)?;
+    let sig_line = src.line_of(sig_raw.span());
+    let sig = sig_raw.get_ref();
+    let file_raw = src.required(sig.file.as_ref(), "signals.file", Some(sig_line))?;
+    if file_raw.get_ref().trim().is_empty() {
+        return Err(src.field_at("signals.file", file_raw.span(), "must name a file"));
+    }
+    let hold = match &sig.hold {
+        None => Hold::Zoh,
+        Some(h) if h.get_ref() == "zoh" => Hold::Zoh,
+        Some(h) => {
+            return Err(src.field_at(
+                "signals.hold",
+                h.span(),
+                format!(
+                    "unknown hold `{}`; the only hold model is \"zoh\"",
+                    h.get_ref()
+                ),
+            ))
+        }
+    };
+    let end_raw = src.required(sig.end.as_ref(), "signals.end", Some(sig_line))?;
+    let end = src.number(end_raw, "signals.end")?;
+    let periodic = *src
+        .required(sig.periodic.as_ref(), "signals.periodic", Some(sig_line))?
+        .get_ref();
+    let uncertainty = match &sig.uncertainty {
+        None => None,
+        Some(u) => {
+            let r = src.number(u, "signals.uncertainty")?;
+            if is_negative(&r) {
+                return Err(src.field_at(
+                    "signals.uncertainty",
+                    u.span(),
+                    "the relative band must be ≥ 0",
+                ));
+            }
+            Some(r)
+        }
+    };
+
+    let written = PathBuf::from(file_raw.get_ref());
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let resolved = folder.join(&written);
+    let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
+    let (samples, sig_sha) = load_signals(&resolved, &edge_names)?;
+    let file_name = resolved.display().to_string();
+
+    if let (Some(u), true) = (&sig.uncertainty, samples.banded) {
+        return Err(src.field_at(
+            "signals.uncertainty",
+            u.span(),
+            format!(
+                "a relative band cannot be combined with the `_lo`/`_hi` columns of {file_name}; \
+                 give the uncertainty one way only"
+            ),
+        ));
+    }
+    let last = *samples.times.last().expect("at least one sample");
+    let last_line = *samples.lines.last().expect("at least one sample");
+    if !(end.enclosure.inf() > last.enclosure.sup()) {
+        return Err(src.field_at(
+            "signals.end",
+            end_raw.span(),
+            format!(
+                "end = {} must be after the last sample t = {} ({file_name} line {last_line})",
+                src.slice(end_raw.span()),
+                last.nearest
+            ),
+        ));
+    }
+    let weights: Vec<Vec<Interval>> = match &uncertainty {
+        None => samples.weights,
+        Some(r) => samples
+            .weights
+            .iter()
+            .map(|row| row.iter().map(|&w| relative_band(w, r.enclosure)).collect())
+            .collect(),
+    };
+    let signals = Signals {
+        file: resolved,
+        hold,
+        periodic,
+        times: samples.times,
+        end,
+        weights,
+        nominal: samples.nominal,
+        uncertainty,
+    };
+
+    let mut net = Network {
+        name: name.get_ref().clone(),
+        path: path.to_path_buf(),
+        gain,
+        graph,
+        signals,
+        certify: CertifySection::default(),
+        inputs: vec![
+            InputFile {
+                path: path.to_path_buf(),
+                sha256: net_sha,
+            },
+            InputFile {
+                path: written,
+                sha256: sig_sha,
+            },
+        ],
+    };
+
+    if let Some(c) = &raw.certify {
+        let c = c.get_ref();
+        if let Some(tree) = &c.tree {
+            let names: Vec<String> = tree.get_ref().iter().map(|s| s.get_ref().clone()).collect();
+            let lines: Vec<usize> = tree
+                .get_ref()
+                .iter()
+                .map(|s| src.line_of(s.span()))
+                .collect();
+            tree_indices(
+                &net.graph,
+                &names,
+                path,
+                "certify.tree",
+                Some(src.line_of(tree.span())),
+                &lines,
+            )?;
+            net.certify.tree = Some(names);
+        }
+        if let Some(w) = &c.window {
+            let window = src.number(w, "certify.window")?;
+            check_window_at(
+                &net,
+                &window,
+                path,
+                "certify.window",
+                Some(src.line_of(w.span())),
+            )?;
+            net.certify.window = Some(window);
+        }
+    }
+    Ok(net)
+}
+
+/// Maps tree edge names to edge indices (in the order given) and checks that they form a
+/// spanning tree. Errors name `file` and `field` (e.g. `"command line"`, `"--tree"`).
+pub fn parse_tree_names(
+    graph: &Graph,
+    names: &[String],
+    file: &Path,
+    field: &str,
+) -> Result<Vec<usize>, InputError> {
+    tree_indices(graph, names, file, field, None, &[])
+}
+
+fn tree_indices(
+    graph: &Graph,
+    names: &[String],
+    file: &Path,
+    field: &str,
+    line: Option<usize>,
+    lines: &[usize],
+) -> Result<Vec<usize>, InputError> {
+    let mut idx = Vec::with_capacity(names.len());
+    for (k, name) in names.iter().enumerate() {
+        match graph.edge_index(name) {
+            Some(e) => idx.push(e),
+            None => {
+                return Err(InputError::field(
+                    file,
+                    field,
+                    lines.get(k).copied().or(line),
+                    format!(
+                        "unknown edge `{name}` in the tree; the edges are {}",
+                        graph
+                            .edges
+                            .iter()
+                            .map(|e| e.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ))
+            }
+        }
+    }
+    graph.check_spanning_tree(&idx).map_err(|msg| {
+        InputError::field(file, field, line, format!("not a spanning tree: {msg}"))
+    })?;
+    Ok(idx)
+}
+
+/// Checks a window length `T` for `net`: `T > 0` (provably), and for non-periodic signals
+/// `T ≤ t_N − t_0`.
+///
+/// The horizon check refuses a window that is provably longer than the horizon, and accepts
+/// one that is provably not. When the enclosures cannot decide (the window equals the horizon
+/// to within a couple of ulps, e.g. `window` and `end` written alike with `t_0 = 0`), it judges
+/// by the nearest binary64 values: refused iff `nearest(T) > nearest(t_N) − nearest(t_0)`.
+pub fn check_window(
+    net: &Network,
+    window: &Decimal,
+    file: &Path,
+    field: &str,
+) -> Result<(), InputError> {
+    check_window_at(net, window, file, field, None)
+}
+
+fn check_window_at(
+    net: &Network,
+    window: &Decimal,
+    file: &Path,
+    field: &str,
+    line: Option<usize>,
+) -> Result<(), InputError> {
+    if !(window.enclosure.inf() > 0.0) {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!("the window must be > 0, found {}", window.nearest),
+        ));
+    }
+    let sig = &net.signals;
+    if sig.periodic {
+        return Ok(());
+    }
+    let Some(t0) = sig.times.first() else {
+        return Ok(());
+    };
+    let horizon = sig.end.enclosure - t0.enclosure;
+    let longer = if window.enclosure.inf() > horizon.sup() {
+        true
+    } else if window.enclosure.sup() <= horizon.inf() {
+        false
+    } else {
+        window.nearest > sig.end.nearest - t0.nearest
+    };
+    if longer {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the window {} is longer than the horizon t_N − t_0 = {} of the non-periodic \
+                 signals; shorten it or set `periodic = true`",
+                window.nearest,
+                sig.end.nearest - t0.nearest
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a gain `k`: it must be provably `> 0`.
+pub fn check_gain(gain: &Decimal, file: &Path, field: &str) -> Result<(), InputError> {
+    check_gain_at(gain, file, field, None)
+}
+
+fn check_gain_at(
+    gain: &Decimal,
+    file: &Path,
+    field: &str,
+    line: Option<usize>,
+) -> Result<(), InputError> {
+    if gain.enclosure.inf() > 0.0 {
+        Ok(())
+    } else {
+        Err(InputError::field(
+            file,
+            field,
+            line,
+            format!("the gain must be > 0, found {}", gain.nearest),
+        ))
+    }
+}
+
+/// Parses a number given on the command line for `flag` (e.g. `"--window"`), enclosed exactly
+/// like a number in a file. Errors name the file [`COMMAND_LINE`] and the field `flag`.
+pub fn parse_override(text: &str, flag: &str) -> Result<Decimal, InputError> {
+    parse_decimal(text).map_err(|e| {
+        let msg = match e {
+            DecimalError::NotANumber => format!("`{text}` is not a decimal number"),
+            DecimalError::NotFinite => format!("`{text}` is not a finite number"),
+        };
+        InputError::field(COMMAND_LINE, flag, None, msg)
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Raw TOML shapes. Every field is optional here so that a missing one is reported by name.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNetwork {
+    name: Option<Spanned<String>>,
+    gain: Option<Spanned<toml::Value>>,
+    nodes: Option<Spanned<RawNodes>>,
+    edges: Option<Spanned<Vec<Spanned<RawEdge>>>>,
+    signals: Option<Spanned<RawSignals>>,
+    certify: Option<Spanned<RawCertify>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSignals {
+    file: Option<Spanned<String>>,
+    hold: Option<Spanned<String>>,
+    end: Option<Spanned<toml::Value>>,
+    periodic: Option<Spanned<bool>>,
+    uncertainty: Option<Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCertify {
+    tree: Option<Spanned<Vec<Spanned<String>>>>,
+    window: Option<Spanned<toml::Value>>,
+}
+
+/// `nodes = ["a", "b"]` or `nodes = 4`.
+enum RawNodes {
+    Count(i64),
+    Names(Vec<Spanned<String>>),
+}
+
+impl<'de> Deserialize<'de> for RawNodes {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawNodes;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array of node names or a node count")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<RawNodes, E> {
+                Ok(RawNodes::Count(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<RawNodes, E> {
+                Ok(RawNodes::Count(i64::try_from(v).unwrap_or(i64::MAX)))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawNodes, A::Error> {
+                let mut names = Vec::new();
+                while let Some(s) = seq.next_element::<Spanned<String>>()? {
+                    names.push(s);
+                }
+                Ok(RawNodes::Names(names))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `["head", "tail"]` or `{ name = "e1", head = "a", tail = "b" }` (name optional).
+struct RawEdge {
+    name: Option<Spanned<String>>,
+    head: Spanned<String>,
+    tail: Spanned<String>,
+}
+
+impl<'de> Deserialize<'de> for RawEdge {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawEdge;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an edge: a pair [head, tail] or a table {name, head, tail}")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawEdge, A::Error> {
+                let pair_err =
+                    || de::Error::custom("an edge [head, tail] has exactly two node names");
+                let head = seq
+                    .next_element::<Spanned<String>>()?
+                    .ok_or_else(pair_err)?;
+                let tail = seq
+                    .next_element::<Spanned<String>>()?
+                    .ok_or_else(pair_err)?;
+                if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    return Err(pair_err());
+                }
+                Ok(RawEdge {
+                    name: None,
+                    head,
+                    tail,
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawEdge, A::Error> {
+                let (mut name, mut head, mut tail) = (None, None, None);
+                while let Some(key) = map.next_key::<String>()? {
+                    let slot = match key.as_str() {
+                        "name" => &mut name,
+                        "head" => &mut head,
+                        "tail" => &mut tail,
+                        _ => return Err(de::Error::unknown_field(&key, &["name", "head", "tail"])),
+                    };
+                    if slot.is_some() {
+                        return Err(de::Error::duplicate_field("edge key"));
+                    }
+                    *slot = Some(map.next_value::<Spanned<String>>()?);
+                }
+                Ok(RawEdge {
+                    name,
+                    head: head.ok_or_else(|| de::Error::missing_field("head"))?,
+                    tail: tail.ok_or_else(|| de::Error::missing_field("tail"))?,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// The network file's text, for line numbers and raw number slices.
+struct Source<'a> {
+    path: &'a Path,
+    text: &'a str,
+    line_starts: Vec<usize>,
+}
+
+impl<'a> Source<'a> {
+    fn new(path: &'a Path, text: &'a str) -> Self {
+        let mut line_starts = vec![0];
+        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        Source {
+            path,
+            text,
+            line_starts,
+        }
+    }
+
+    /// 1-based line and (character) column of byte `offset`.
+    fn line_col(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset);
+        let start = self.line_starts[line - 1];
+        let column = self
+            .text
+            .get(start..offset)
+            .map_or(1, |s| s.chars().count() + 1);
+        (line, column)
+    }
+
+    fn line_of(&self, span: Range<usize>) -> usize {
+        self.line_col(span.start).0
+    }
+
+    fn slice(&self, span: Range<usize>) -> &'a str {
+        self.text.get(span).unwrap_or("")
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> InputError {
+        let msg = e.message().trim().replace('\n', "; ");
+        match e.span() {
+            Some(span) => {
+                let (line, column) = self.line_col(span.start);
+                InputError::line(self.path, line, Some(column), msg)
+            }
+            None => InputError::file(self.path, msg),
+        }
+    }
+
+    fn field_at(&self, field: &str, span: Range<usize>, message: impl Into<String>) -> InputError {
+        InputError::field(self.path, field, Some(self.line_of(span)), message)
+    }
+
+    /// `value`, or an error saying `field` is missing (in the section at `line`).
+    fn required<'v, T>(
+        &self,
+        value: Option<&'v T>,
+        field: &str,
+        line: Option<usize>,
+    ) -> Result<&'v T, InputError> {
+        value.ok_or_else(|| {
+            let what = if field == "signals" {
+                "missing section [signals]".to_string()
+            } else {
+                format!("missing field `{field}`")
+            };
+            InputError::field(self.path, field, line, what)
+        })
+    }
+
+    /// Encloses a TOML number from its source text: floats from the slice of the file that
+    /// spells them (never from the parsed f64 alone), integers exactly.
+    fn number(&self, v: &Spanned<toml::Value>, field: &str) -> Result<Decimal, InputError> {
+        let raw = self.slice(v.span());
+        let parsed = match v.get_ref() {
+            toml::Value::Integer(i) => parse_decimal(&i.to_string()),
+            toml::Value::Float(x) if !x.is_finite() => Err(DecimalError::NotFinite),
+            toml::Value::Float(_) => parse_toml_number(raw),
+            other => {
+                return Err(self.field_at(
+                    field,
+                    v.span(),
+                    format!("expected a number, found {} `{raw}`", other.type_str()),
+                ))
+            }
+        };
+        parsed.map_err(|e| {
+            let msg = match e {
+                DecimalError::NotFinite => format!("expected a finite number, found `{raw}`"),
+                DecimalError::NotANumber => format!("expected a decimal number, found `{raw}`"),
+            };
+            self.field_at(field, v.span(), msg)
+        })
+    }
+
+    fn graph(
+        &self,
+        nodes: Option<&Spanned<RawNodes>>,
+        edges: Option<&Spanned<Vec<Spanned<RawEdge>>>>,
+    ) -> Result<Graph, InputError> {
+        let nodes_raw = self.required(nodes, "nodes", None)?;
+        let names: Vec<String> = match nodes_raw.get_ref() {
+            RawNodes::Count(n) => {
+                if *n < 2 || *n > MAX_NODES {
+                    return Err(self.field_at(
+                        "nodes",
+                        nodes_raw.span(),
+                        format!("expected a node count from 2 to {MAX_NODES}, found {n}"),
+                    ));
+                }
+                (1..=*n).map(|i| i.to_string()).collect()
+            }
+            RawNodes::Names(list) => {
+                for (k, s) in list.iter().enumerate() {
+                    if s.get_ref().trim().is_empty() {
+                        return Err(self.field_at(
+                            "nodes",
+                            s.span(),
+                            "a node name must not be empty",
+                        ));
+                    }
+                    if let Some(first) = list[..k].iter().find(|o| o.get_ref() == s.get_ref()) {
+                        return Err(self.field_at(
+                            "nodes",
+                            s.span(),
+                            format!(
+                                "duplicate node name `{}` (first at line {})",
+                                s.get_ref(),
+                                self.line_of(first.span())
+                            ),
+                        ));
+                    }
+                }
+                if list.len() < 2 {
+                    return Err(self.field_at(
+                        "nodes",
+                        nodes_raw.span(),
+                        format!("a network needs at least two nodes, found {}", list.len()),
+                    ));
+                }
+                list.iter().map(|s| s.get_ref().clone()).collect()
+            }
+        };
+        let edges_raw = self.required(edges, "edges", None)?;
+        if edges_raw.get_ref().is_empty() {
+            return Err(self.field_at("edges", edges_raw.span(), "expected at least one edge"));
+        }
+        let node_index = |s: &Spanned<String>| -> Result<usize, InputError> {
+            names.iter().position(|n| n == s.get_ref()).ok_or_else(|| {
+                self.field_at(
+                    "edges",
+                    s.span(),
+                    format!(
+                        "unknown node `{}`; the nodes are {}",
+                        s.get_ref(),
+                        names.join(", ")
+                    ),
+                )
+            })
+        };
+        let mut out: Vec<Edge> = Vec::with_capacity(edges_raw.get_ref().len());
+        let mut name_lines: Vec<usize> = Vec::new();
+        for (k, e) in edges_raw.get_ref().iter().enumerate() {
+            let raw = e.get_ref();
+            let (name, span) = match &raw.name {
+                Some(n) => (n.get_ref().clone(), n.span()),
+                None => (format!("e{}", k + 1), e.span()),
+            };
+            if name.trim().is_empty() {
+                return Err(self.field_at("edges", span, "an edge name must not be empty"));
+            }
+            if name == "t" {
+                return Err(self.field_at(
+                    "edges",
+                    span,
+                    "the edge name `t` is reserved for the time column of the signals file",
+                ));
+            }
+            if let Some(j) = out.iter().position(|o| o.name == name) {
+                return Err(self.field_at(
+                    "edges",
+                    span,
+                    format!(
+                        "duplicate edge name `{name}` (first at line {})",
+                        name_lines[j]
+                    ),
+                ));
+            }
+            let head = node_index(&raw.head)?;
+            let tail = node_index(&raw.tail)?;
+            if head == tail {
+                return Err(self.field_at(
+                    "edges",
+                    e.span(),
+                    format!(
+                        "edge `{name}` is a self-loop on node `{}`; head and tail must differ",
+                        names[head]
+                    ),
+                ));
+            }
+            name_lines.push(self.line_of(span));
+            out.push(Edge { name, head, tail });
+        }
+        let graph = Graph {
+            nodes: names,
+            edges: out,
+        };
+        let comps = graph.components();
+        if comps.len() > 1 {
+            let sets: Vec<String> = comps
+                .iter()
+                .map(|c| {
+                    let mut s = String::from("{");
+                    for (i, &v) in c.iter().enumerate() {
+                        let _ = write!(s, "{}{}", if i > 0 { ", " } else { "" }, graph.nodes[v]);
+                    }
+                    s.push('}');
+                    s
+                })
+                .collect();
+            let (last, init) = sets.split_last().expect("two or more");
+            return Err(self.field_at(
+                "edges",
+                edges_raw.span(),
+                format!(
+                    "graph is not connected: components {} and {last}",
+                    init.join(", ")
+                ),
+            ));
+        }
+        Ok(graph)
+    }
 }

@@ -1,10 +1,11 @@
 //! Sampled edge-weight signals, held between samples.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use inari::Interval;
 
-use super::Decimal;
+use super::decimal::DecimalError;
+use super::{parse_decimal, Decimal, InputError};
 
 /// How a sample is extended to the next sample time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,5 +45,345 @@ impl Signals {
 
     pub fn is_empty(&self) -> bool {
         self.times.is_empty()
+    }
+}
+
+/// The samples of a signals CSV as read, before the network file's `[signals]` settings
+/// (end time, relative band) are applied. Columns are in the graph's edge order.
+#[derive(Clone, Debug)]
+pub struct Samples {
+    /// Sample times `t_0 < … < t_{N−1}`; consecutive enclosures are disjoint and increasing.
+    pub times: Vec<Decimal>,
+    /// `weights[i][e]`: the exact value of the cell (or the hull `[lo, hi]`), lower end ≥ 0.
+    pub weights: Vec<Vec<Interval>>,
+    /// Nearest binary64 of each cell (or the midpoint of `lo` and `hi`), never negative.
+    pub nominal: Vec<Vec<f64>>,
+    /// True when the file gave `<edge>_lo,<edge>_hi` columns instead of one per edge.
+    pub banded: bool,
+    /// 1-based line of each sample row (for messages about `times[i]`).
+    pub lines: Vec<usize>,
+}
+
+/// Reads the signals CSV at `file` exactly once and parses it (see [`parse_samples`]).
+/// Returns the samples and the lower-case hex SHA-256 of the bytes read.
+pub fn load_signals(file: &Path, edges: &[String]) -> Result<(Samples, String), InputError> {
+    let bytes = std::fs::read(file)
+        .map_err(|e| InputError::file(file, format!("cannot read the signals file: {e}")))?;
+    let samples = parse_samples(file, &bytes, edges)?;
+    Ok((samples, sha256_hex(&bytes)))
+}
+
+/// Lower-case hex SHA-256 of `bytes`.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Parses a signals CSV (`bytes`, named `file` in errors) for a graph whose edges are called
+/// `edges`, in order.
+///
+/// The header is `t` followed by either every edge name once, in any order, or
+/// `<edge>_lo,<edge>_hi` for every edge (any order). Every row has as many cells as the
+/// header; cells are decimals (surrounding blanks ignored), weights non-negative and finite,
+/// `t` strictly increasing *as enclosures* (`inf t_{i+1} > sup t_i`), `lo ≤ hi`. At least one
+/// sample. Blank lines are skipped. Errors name the line (and the column by its header name).
+pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samples, InputError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(bytes);
+    let mut records = reader.byte_records();
+    let csv_err = |e: csv::Error| match e.position() {
+        Some(p) => InputError::line(
+            file,
+            p.line() as usize,
+            None,
+            format!("unreadable CSV: {e}"),
+        ),
+        None => InputError::file(file, format!("unreadable CSV: {e}")),
+    };
+    let header = match records.next() {
+        None => {
+            return Err(InputError::file(
+                file,
+                "the file is empty; expected a header row `t,<edge names>`",
+            ))
+        }
+        Some(r) => r.map_err(csv_err)?,
+    };
+    let header_line = record_line(&header, 1);
+    let mut names = Vec::with_capacity(header.len());
+    for (k, cell) in header.iter().enumerate() {
+        let s = std::str::from_utf8(cell).map_err(|_| {
+            InputError::line(
+                file,
+                header_line,
+                None,
+                format!("header column {} is not valid UTF-8", k + 1),
+            )
+        })?;
+        names.push(s.to_string());
+    }
+    let layout = Layout::from_header(&names, edges)
+        .map_err(|msg| InputError::line(file, header_line, None, msg))?;
+
+    let mut out = Samples {
+        times: Vec::new(),
+        weights: Vec::new(),
+        nominal: Vec::new(),
+        banded: layout.banded,
+        lines: Vec::new(),
+    };
+    for rec in records {
+        let rec = rec.map_err(csv_err)?;
+        let line = record_line(&rec, header_line + out.times.len() + 1);
+        if rec.len() == 1 && rec.get(0).is_some_and(|c| c.is_empty()) {
+            continue; // a line holding only blanks
+        }
+        if rec.len() != names.len() {
+            return Err(InputError::line(
+                file,
+                line,
+                None,
+                format!(
+                    "expected {} columns as in the header, found {}",
+                    names.len(),
+                    rec.len()
+                ),
+            ));
+        }
+        let cell = |k: usize| -> Result<Decimal, InputError> {
+            let raw = rec.get(k).unwrap_or_default();
+            let text = std::str::from_utf8(raw).map_err(|_| {
+                InputError::line(
+                    file,
+                    line,
+                    None,
+                    format!("column `{}` is not valid UTF-8", names[k]),
+                )
+            })?;
+            parse_cell(text, k == 0).map_err(|msg| {
+                InputError::line(file, line, None, format!("column `{}`: {msg}", names[k]))
+            })
+        };
+        let t = cell(0)?;
+        if let (Some(prev), Some(&prev_line)) = (out.times.last(), out.lines.last()) {
+            if !(t.enclosure.inf() > prev.enclosure.sup()) {
+                return Err(InputError::line(
+                    file,
+                    line,
+                    None,
+                    format!(
+                        "t = {} is not strictly after t = {} at line {prev_line}; \
+                         times must increase strictly (distinctly, at binary64 precision)",
+                        cell_text(&rec, 0),
+                        prev.nearest,
+                    ),
+                ));
+            }
+        }
+        let mut w = Vec::with_capacity(edges.len());
+        let mut nom = Vec::with_capacity(edges.len());
+        for e in 0..edges.len() {
+            match layout.cols[e] {
+                Cols::One(k) => {
+                    let d = cell(k)?;
+                    w.push(clamp_nonneg(d.enclosure));
+                    nom.push(d.nearest.max(0.0) + 0.0);
+                }
+                Cols::LoHi(klo, khi) => {
+                    let (lo, hi) = (cell(klo)?, cell(khi)?);
+                    // Rounding to nearest is monotone, so nearest(lo) > nearest(hi) proves
+                    // lo > hi; when the nearest values tie, the hull below still holds both.
+                    if lo.nearest > hi.nearest {
+                        return Err(InputError::line(
+                            file,
+                            line,
+                            None,
+                            format!(
+                                "column `{}` = {} is above column `{}` = {}; need lo ≤ hi",
+                                names[klo],
+                                cell_text(&rec, klo),
+                                names[khi],
+                                cell_text(&rec, khi)
+                            ),
+                        ));
+                    }
+                    let hull = lo.enclosure.convex_hull(hi.enclosure);
+                    w.push(clamp_nonneg(hull));
+                    nom.push((0.5 * lo.nearest + 0.5 * hi.nearest).max(0.0) + 0.0);
+                }
+            }
+        }
+        out.times.push(t);
+        out.weights.push(w);
+        out.nominal.push(nom);
+        out.lines.push(line);
+    }
+    if out.times.is_empty() {
+        return Err(InputError::file(
+            file,
+            "no samples: expected at least one row after the header",
+        ));
+    }
+    Ok(out)
+}
+
+/// Widens a non-negative weight `w` by the relative band `r ≥ 0` to `[w(1−r), w(1+r)]`, with
+/// outward rounding (inari) and the lower end clamped at 0.
+pub fn relative_band(w: Interval, r: Interval) -> Interval {
+    let one = Interval::try_from((1.0, 1.0)).expect("point");
+    let r = clamp_nonneg(r);
+    let lo = (w * (one - r)).inf().max(0.0);
+    let hi = (w * (one + r)).sup();
+    Interval::try_from((lo, hi.max(lo))).unwrap_or(w)
+}
+
+/// Intersects an enclosure of a non-negative value with `[0, ∞)`.
+fn clamp_nonneg(x: Interval) -> Interval {
+    if x.inf() < 0.0 {
+        Interval::try_from((0.0, x.sup().max(0.0))).unwrap_or(x)
+    } else {
+        x
+    }
+}
+
+/// Is the decimal `d` certainly negative (its exact value below zero)? A numeral that
+/// underflowed to `-0.0` without being zero counts as negative.
+pub fn is_negative(d: &Decimal) -> bool {
+    d.enclosure.sup() < 0.0
+        || (d.nearest == 0.0 && d.nearest.is_sign_negative() && !d.enclosure.is_singleton())
+}
+
+/// Parses one cell; weights (not `time`) must be non-negative.
+fn parse_cell(text: &str, time: bool) -> Result<Decimal, String> {
+    let what = if time { "time" } else { "weight" };
+    let bare = text
+        .trim()
+        .trim_start_matches(['+', '-'])
+        .to_ascii_lowercase();
+    if bare == "nan" {
+        return Err(format!("NaN is not a {what}; expected a decimal"));
+    }
+    if bare == "inf" || bare == "infinity" {
+        return Err(format!(
+            "an infinite {what} is not allowed; expected a finite decimal"
+        ));
+    }
+    let d = parse_decimal(text).map_err(|e| match e {
+        DecimalError::NotANumber => {
+            if text.is_empty() {
+                format!("empty cell; expected a {what} (a decimal number)")
+            } else {
+                format!("`{text}` is not a number; expected a {what} (a decimal number)")
+            }
+        }
+        DecimalError::NotFinite => {
+            format!("`{text}` overflows binary64: the {what} must be finite")
+        }
+    })?;
+    if !time && is_negative(&d) {
+        return Err(format!("weight `{text}` is negative; weights must be ≥ 0"));
+    }
+    Ok(d)
+}
+
+fn cell_text(rec: &csv::ByteRecord, k: usize) -> String {
+    String::from_utf8_lossy(rec.get(k).unwrap_or_default()).into_owned()
+}
+
+fn record_line(rec: &csv::ByteRecord, fallback: usize) -> usize {
+    rec.position().map_or(fallback, |p| p.line() as usize)
+}
+
+#[derive(Clone, Copy)]
+enum Cols {
+    One(usize),
+    LoHi(usize, usize),
+}
+
+/// Which CSV columns hold which edge.
+struct Layout {
+    cols: Vec<Cols>,
+    banded: bool,
+}
+
+impl Layout {
+    fn from_header(names: &[String], edges: &[String]) -> Result<Layout, String> {
+        if names.first().map(String::as_str) != Some("t") {
+            return Err(format!(
+                "the first column must be `t`, found `{}`; expected a header `t,<edge names>`",
+                names.first().map(String::as_str).unwrap_or("")
+            ));
+        }
+        let cols = &names[1..];
+        for (k, c) in cols.iter().enumerate() {
+            if c == "t" || cols[..k].contains(c) {
+                return Err(format!("column `{c}` appears more than once in the header"));
+            }
+        }
+        let index = |name: &str| cols.iter().position(|c| c == name).map(|k| k + 1);
+        // Plain layout when any column is an edge name or none looks like `_lo`/`_hi`.
+        let plain = edges.iter().any(|e| index(e).is_some())
+            || !cols
+                .iter()
+                .any(|c| c.ends_with("_lo") || c.ends_with("_hi"));
+        let expected: Vec<String> = if plain {
+            edges.to_vec()
+        } else {
+            edges
+                .iter()
+                .flat_map(|e| [format!("{e}_lo"), format!("{e}_hi")])
+                .collect()
+        };
+        let missing: Vec<&str> = expected
+            .iter()
+            .filter(|e| index(e).is_none())
+            .map(String::as_str)
+            .collect();
+        let unexpected: Vec<&str> = cols
+            .iter()
+            .filter(|c| !expected.contains(c))
+            .map(String::as_str)
+            .collect();
+        if !missing.is_empty() || !unexpected.is_empty() {
+            let mut parts = Vec::new();
+            if !missing.is_empty() {
+                parts.push(format!("missing {}", missing.join(", ")));
+            }
+            if !unexpected.is_empty() {
+                parts.push(format!("unexpected {}", unexpected.join(", ")));
+            }
+            let want = if plain {
+                "`t` and one column per edge"
+            } else {
+                "`t` and `<edge>_lo,<edge>_hi` for every edge"
+            };
+            return Err(format!(
+                "header columns do not match the edges ({}); expected {want}",
+                parts.join("; ")
+            ));
+        }
+        let cols = edges
+            .iter()
+            .map(|e| {
+                if plain {
+                    Cols::One(index(e).expect("checked"))
+                } else {
+                    Cols::LoHi(
+                        index(&format!("{e}_lo")).expect("checked"),
+                        index(&format!("{e}_hi")).expect("checked"),
+                    )
+                }
+            })
+            .collect();
+        Ok(Layout {
+            cols,
+            banded: !plain,
+        })
     }
 }
