@@ -145,7 +145,7 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
     }
     let last = *samples.times.last().expect("at least one sample");
     let last_line = *samples.lines.last().expect("at least one sample");
-    if !(end.enclosure.inf() > last.enclosure.sup()) {
+    if end.enclosure.inf() <= last.enclosure.sup() {
         return Err(src.field_at(
             "signals.end",
             end_raw.span(),
@@ -298,7 +298,7 @@ fn check_window_at(
     field: &str,
     line: Option<usize>,
 ) -> Result<(), InputError> {
-    if !(window.enclosure.inf() > 0.0) {
+    if window.enclosure.inf() <= 0.0 {
         return Err(InputError::field(
             file,
             field,
@@ -602,7 +602,10 @@ impl<'a> Source<'a> {
                     return Err(self.field_at(
                         "nodes",
                         nodes_raw.span(),
-                        format!("expected a node count from 2 to {MAX_NODES}, found {n}"),
+                        format!(
+                            "a network needs at least two nodes; expected a node count \
+                             from 2 to {MAX_NODES}, found {n}"
+                        ),
                     ));
                 }
                 (1..=*n).map(|i| i.to_string()).collect()
@@ -726,5 +729,112 @@ impl<'a> Source<'a> {
             ));
         }
         Ok(graph)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::decimal::{next_down, next_up};
+
+    #[derive(Deserialize)]
+    struct One {
+        x: Spanned<toml::Value>,
+    }
+
+    fn num(text: &str) -> Result<Decimal, InputError> {
+        let src = Source::new(Path::new("n.toml"), text);
+        let one: One = toml::from_str(text).unwrap();
+        src.number(&one.x, "x")
+    }
+
+    #[test]
+    fn inexact_float_is_enclosed_by_its_neighbours() {
+        let tau = std::f64::consts::TAU;
+        let d = num("x = 6.283185307179586 # TAU\n").unwrap();
+        assert!(!d.enclosure.is_singleton());
+        assert_eq!(d.nearest, tau);
+        assert_eq!(d.enclosure.inf(), next_down(tau));
+        assert_eq!(d.enclosure.sup(), next_up(tau));
+        let d = num("x = 0.1").unwrap();
+        assert!(d.enclosure.inf() < 0.1 && 0.1 < d.enclosure.sup());
+    }
+
+    #[test]
+    fn exact_numbers_are_points() {
+        for (text, v) in [
+            ("x = 0.5", 0.5),
+            ("x = 1", 1.0),
+            ("x = +2", 2.0),
+            ("x = 1_000.5", 1000.5),
+            ("x = 1e3", 1000.0),
+            ("x = 0x10", 16.0),
+            ("x = -0.25", -0.25),
+        ] {
+            let d = num(text).unwrap();
+            assert!(d.enclosure.is_singleton(), "{text}");
+            assert_eq!(d.nearest, v, "{text}");
+        }
+    }
+
+    #[test]
+    fn the_source_slice_is_only_the_number() {
+        let text = "x =   1_0.25   # comment\n";
+        let one: One = toml::from_str(text).unwrap();
+        assert_eq!(&text[one.x.span()], "1_0.25");
+    }
+
+    #[test]
+    fn non_numbers_and_non_finite_are_refused() {
+        for (text, phrase) in [
+            ("x = inf", "finite"),
+            ("x = -inf", "finite"),
+            ("x = nan", "finite"),
+            ("x = \"1\"", "expected a number"),
+            ("x = true", "expected a number"),
+        ] {
+            let e = num(text).unwrap_err();
+            assert!(e.message.contains(phrase), "{text}: {}", e.message);
+            assert_eq!(
+                e.location,
+                crate::model::Location::Field {
+                    field: "x".into(),
+                    line: Some(1)
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn line_and_column_count_characters() {
+        let src = Source::new(Path::new("n.toml"), "ab\nµx = 1\n\nz");
+        assert_eq!(src.line_col(0), (1, 1));
+        assert_eq!(src.line_col(2), (1, 3));
+        assert_eq!(src.line_col(3), (2, 1));
+        assert_eq!(src.line_col(5), (2, 2)); // after the two-byte µ
+        assert_eq!(src.line_col(12), (4, 1));
+        assert_eq!(src.line_col(100), (4, 2));
+    }
+
+    #[test]
+    fn overrides_name_the_command_line() {
+        let d = parse_override("0.5", "--gain").unwrap();
+        assert!(d.enclosure.is_singleton());
+        let e = parse_override("fast", "--window").unwrap_err();
+        assert_eq!(e.file, Path::new(COMMAND_LINE));
+        assert_eq!(
+            e.location,
+            crate::model::Location::Field {
+                field: "--window".into(),
+                line: None
+            }
+        );
+        let e = check_gain(
+            &parse_override("-1", "--gain").unwrap(),
+            Path::new(COMMAND_LINE),
+            "--gain",
+        )
+        .unwrap_err();
+        assert!(e.message.contains("> 0"));
     }
 }

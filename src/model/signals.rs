@@ -115,7 +115,8 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
         }
         Some(r) => r.map_err(csv_err)?,
     };
-    let header_line = record_line(&header, 1);
+    let lines = LineIndex::new(bytes);
+    let header_line = lines.of(&header, 1);
     let mut names = Vec::with_capacity(header.len());
     for (k, cell) in header.iter().enumerate() {
         let s = std::str::from_utf8(cell).map_err(|_| {
@@ -140,7 +141,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
     };
     for rec in records {
         let rec = rec.map_err(csv_err)?;
-        let line = record_line(&rec, header_line + out.times.len() + 1);
+        let line = lines.of(&rec, header_line + out.times.len() + 1);
         if rec.len() == 1 && rec.get(0).is_some_and(|c| c.is_empty()) {
             continue; // a line holding only blanks
         }
@@ -172,7 +173,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
         };
         let t = cell(0)?;
         if let (Some(prev), Some(&prev_line)) = (out.times.last(), out.lines.last()) {
-            if !(t.enclosure.inf() > prev.enclosure.sup()) {
+            if t.enclosure.inf() <= prev.enclosure.sup() {
                 return Err(InputError::line(
                     file,
                     line,
@@ -296,8 +297,36 @@ fn cell_text(rec: &csv::ByteRecord, k: usize) -> String {
     String::from_utf8_lossy(rec.get(k).unwrap_or_default()).into_owned()
 }
 
-fn record_line(rec: &csv::ByteRecord, fallback: usize) -> usize {
-    rec.position().map_or(fallback, |p| p.line() as usize)
+/// 1-based line numbers of CSV records. The reader's own position of a record that follows
+/// blank lines points at the first blank line, so records are located by their first byte.
+struct LineIndex<'a> {
+    bytes: &'a [u8],
+    line_starts: Vec<usize>,
+}
+
+impl<'a> LineIndex<'a> {
+    fn new(bytes: &'a [u8]) -> Self {
+        let mut line_starts = vec![0];
+        line_starts.extend(
+            bytes
+                .iter()
+                .enumerate()
+                .filter(|(_, &b)| b == b'\n')
+                .map(|(i, _)| i + 1),
+        );
+        LineIndex { bytes, line_starts }
+    }
+
+    fn of(&self, rec: &csv::ByteRecord, fallback: usize) -> usize {
+        let Some(pos) = rec.position() else {
+            return fallback;
+        };
+        let mut at = pos.byte() as usize;
+        while at < self.bytes.len() && matches!(self.bytes[at], b'\n' | b'\r') {
+            at += 1;
+        }
+        self.line_starts.partition_point(|&s| s <= at)
+    }
 }
 
 #[derive(Clone, Copy)]
