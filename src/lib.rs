@@ -6,3 +6,7 @@
 
 pub mod model;
 pub mod rigor;
+pub mod bounds;
+pub mod certificate;
+pub mod app;
+pub mod report;

@@ -1,1 +1,139 @@
-fn main() {}
+//! `pecert`: a thin command line over the library. Exit codes: 0 ok, 1 a claim refused or an
+//! input changed, 2 bad input.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use pecert::app::{self, exit, CertifyArgs};
+
+#[derive(Parser)]
+#[command(
+    name = "pecert",
+    version,
+    about = "Certified consensus convergence rates for time-varying networks"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Prove the PE constants and rates of a network and write a certificate.
+    Certify {
+        /// The network file (network.toml).
+        network: PathBuf,
+        /// Gain k (overrides the network file).
+        #[arg(long)]
+        gain: Option<String>,
+        /// Window length T (overrides [certify] window).
+        #[arg(long)]
+        window: Option<String>,
+        /// Spanning tree edges, comma-separated (overrides [certify] tree).
+        #[arg(long, value_delimiter = ',')]
+        tree: Option<Vec<String>>,
+        /// Where to write the certificate (JSON). Without it only the report is printed.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Re-prove every claim of the certificates from their inputs.
+    Check {
+        /// Certificate files.
+        #[arg(required = true)]
+        certificates: Vec<PathBuf>,
+    },
+    /// Write a fixture's input files.
+    Fixture {
+        /// Which fixture: `paper`.
+        which: String,
+        /// Folder to write network.toml and weights.csv into.
+        dir: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Certify {
+            network,
+            gain,
+            window,
+            tree,
+            out,
+        } => {
+            let args = CertifyArgs {
+                network,
+                gain,
+                window,
+                tree,
+                out: out.clone(),
+            };
+            match app::certify(&args) {
+                Ok(c) => {
+                    print!("{}", app::certify_report(&c));
+                    match &out {
+                        Some(path) => match write_json(path, &c.certificate) {
+                            Ok(()) => {
+                                println!("certificate written to {}", path.display());
+                                exit::OK
+                            }
+                            Err(e) => {
+                                eprintln!(
+                                    "pecert: {}: cannot write certificate: {e}",
+                                    path.display()
+                                );
+                                exit::BAD_INPUT
+                            }
+                        },
+                        None => {
+                            println!("(no --out FILE: certificate not written)");
+                            exit::OK
+                        }
+                    }
+                }
+                Err(e) => {
+                    eprintln!("pecert: {e}");
+                    exit::BAD_INPUT
+                }
+            }
+        }
+        Command::Check { certificates } => {
+            let (text, code) = app::check(&certificates);
+            print!("{text}");
+            code
+        }
+        Command::Fixture { which, dir } => match which.as_str() {
+            "paper" => match pecert::model::fixture::write_paper_fixture(&dir) {
+                Ok(()) => {
+                    println!("wrote {}/network.toml and weights.csv", dir.display());
+                    exit::OK
+                }
+                Err(e) => {
+                    eprintln!("pecert: {}: {e}", dir.display());
+                    exit::BAD_INPUT
+                }
+            },
+            other => {
+                eprintln!("pecert: unknown fixture `{other}` (known: paper)");
+                exit::BAD_INPUT
+            }
+        },
+    };
+    ExitCode::from(code as u8)
+}
+
+fn write_json(
+    path: &std::path::Path,
+    cert: &pecert::certificate::Certificate,
+) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)?;
+        }
+    }
+    let mut text = serde_json::to_string_pretty(cert).map_err(std::io::Error::other)?;
+    text.push('\n');
+    std::fs::write(path, text)
+}

@@ -10,6 +10,7 @@ pub mod expm;
 pub mod log;
 pub mod matrix;
 pub mod pe;
+pub mod rates;
 pub mod scalar;
 pub mod window;
 

@@ -1,0 +1,146 @@
+//! The commands behind the CLI, as library functions that return text and exit codes, so the
+//! binary stays thin and the tests can call them.
+
+use std::path::{Path, PathBuf};
+
+use crate::bounds::choice::{default_tree, default_windows};
+use crate::bounds::{paper_analysis, PaperAnalysis};
+use crate::certificate::writer::build_certificate;
+use crate::certificate::{check_certificate, Certificate};
+use crate::model::network::{
+    check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
+};
+use crate::model::{load_network, InputError, Network};
+use crate::rigor::window::CumulativeIntegrals;
+
+/// Exit codes (part of the contract).
+pub mod exit {
+    /// Everything asked for was done; every checked claim holds.
+    pub const OK: i32 = 0;
+    /// A claim was refused or an input changed since the certificate was written.
+    pub const REFUSED: i32 = 1;
+    /// Bad input: a file cannot be read or parsed, or an argument is invalid.
+    pub const BAD_INPUT: i32 = 2;
+}
+
+/// Options of `pecert certify`.
+#[derive(Clone, Debug, Default)]
+pub struct CertifyArgs {
+    pub network: PathBuf,
+    pub gain: Option<String>,
+    pub window: Option<String>,
+    pub tree: Option<Vec<String>>,
+    pub out: Option<PathBuf>,
+}
+
+/// Where each choice came from, for the report.
+#[derive(Clone, Debug)]
+pub struct Certified {
+    pub network: Network,
+    pub analysis: PaperAnalysis,
+    pub certificate: Certificate,
+    pub tree_source: &'static str,
+    pub window_source: &'static str,
+}
+
+/// Loads the network, applies overrides, analyses, and builds the certificate.
+pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
+    let mut net = load_network(&args.network)?;
+    let cl = Path::new(COMMAND_LINE);
+    if let Some(g) = &args.gain {
+        let g = parse_override(g, "--gain")?;
+        check_gain(&g, cl, "--gain")?;
+        net.gain = g;
+    }
+    let (tree, tree_source) = match (&args.tree, &net.certify.tree) {
+        (Some(names), _) => (parse_tree_names(&net.graph, names, cl, "--tree")?, "--tree"),
+        (None, Some(names)) => (
+            parse_tree_names(&net.graph, names, &net.path, "certify.tree")?,
+            "network file",
+        ),
+        (None, None) => (default_tree(&net), "default: maximum integrated weight"),
+    };
+    let cum = CumulativeIntegrals::new(&net.signals);
+    let window = match &args.window {
+        Some(w) => {
+            let w = parse_override(w, "--window")?;
+            check_window(&net, &w, cl, "--window")?;
+            Some((w.enclosure, "--window"))
+        }
+        None => net.certify.window.map(|w| (w.enclosure, "network file")),
+    };
+    let (analysis, window_source) = match window {
+        Some((w, src)) => (paper_analysis(&net, &cum, &tree, w), src),
+        None => {
+            let best = default_windows(&net)
+                .into_iter()
+                .map(|w| paper_analysis(&net, &cum, &tree, w))
+                .max_by(|a, b| rate_key(a).total_cmp(&rate_key(b)))
+                .ok_or_else(|| {
+                    InputError::file(&net.path, "no window fits the horizon of the signals")
+                })?;
+            let src = if net.signals.periodic {
+                "default: the period"
+            } else {
+                "default: best of j/8 of the horizon"
+            };
+            (best, src)
+        }
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("certificate.json"));
+    let certificate = build_certificate(&net, &analysis, &out);
+    Ok(Certified {
+        network: net,
+        analysis,
+        certificate,
+        tree_source,
+        window_source,
+    })
+}
+
+fn rate_key(a: &PaperAnalysis) -> f64 {
+    a.rate.as_ref().map_or(f64::NEG_INFINITY, |r| r.rate.inf())
+}
+
+/// Human-readable report of a certification.
+pub fn certify_report(c: &Certified) -> String {
+    crate::report::text::certify_text(c)
+}
+
+/// Runs `check` on each certificate; returns the text and the exit code.
+pub fn check(paths: &[PathBuf]) -> (String, i32) {
+    let mut out = String::new();
+    let mut code = exit::OK;
+    for p in paths {
+        match check_certificate(p) {
+            Ok(report) => {
+                out.push_str(&format!("{}\n", p.display()));
+                for r in &report.results {
+                    out.push_str(&format!("  {r}\n"));
+                }
+                let refused = report
+                    .results
+                    .iter()
+                    .filter(|r| r.refusal.is_some())
+                    .count();
+                out.push_str(&format!(
+                    "  {}: {} claims, {} refused\n",
+                    if refused == 0 { "ok" } else { "FAILED" },
+                    report.results.len(),
+                    refused
+                ));
+                if refused > 0 && code == exit::OK {
+                    code = exit::REFUSED;
+                }
+            }
+            Err(e) => {
+                out.push_str(&format!("{}\n  error: {e}\n", p.display()));
+                code = exit::BAD_INPUT;
+            }
+        }
+    }
+    (out, code)
+}

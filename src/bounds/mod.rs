@@ -1,0 +1,10 @@
+//! Analysis: choose trees and windows, compute the constants and rates, and prove each one
+//! with the interval layer. This layer proposes in floating point and keeps only what
+//! [`crate::rigor`] proves.
+
+pub mod choice;
+pub mod paper;
+pub mod pe;
+
+pub use paper::{paper_analysis, PaperAnalysis, PaperRate};
+pub use pe::{pe_bounds, MuBound, PeBounds};

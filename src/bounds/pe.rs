@@ -1,0 +1,128 @@
+//! μ₁ and μ₂ for one tree and window: float search over the breakpoint candidates, then
+//! proofs of the best bounds over all of them.
+
+use inari::Interval;
+
+use crate::rigor::eigen::float_eigen;
+use crate::rigor::pe::{
+    mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most, singular_window,
+    WindowProblem,
+};
+use crate::rigor::scalar::iv;
+
+/// A proved enclosure of a PE constant, with the window start that attains it.
+#[derive(Clone, Debug)]
+pub struct MuBound {
+    /// `lower ≤ μ ≤ upper`, proved.
+    pub enclosure: Interval,
+    /// A window start (in the domain) where the bound on the far side is attained (witness).
+    pub start: f64,
+}
+
+/// Both PE constants; `silent` is set when `μ₁ = 0` exactly.
+#[derive(Clone, Debug)]
+pub struct PeBounds {
+    pub mu1: MuBound,
+    pub mu2: MuBound,
+    /// When `μ₁ = 0`: tree rows (indices into the tree) whose edges are silent in the window
+    /// starting at `mu1.start`.
+    pub silent: Option<Vec<usize>>,
+}
+
+/// Computes and proves `μ₁`, `μ₂` for the window problem.
+pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
+    let cands = pb.candidates();
+    let mut min_est = (f64::INFINITY, 0usize);
+    let mut max_est = (f64::NEG_INFINITY, 0usize);
+    let mut silent = None;
+    for (i, &s) in cands.iter().enumerate() {
+        let w = pb.integrals(s);
+        if silent.is_none() {
+            if let Some(rows) = singular_window(pb.coords, &w) {
+                silent = Some((i, rows));
+            }
+        }
+        let m = crate::rigor::pe::gramian_of(pb.coords, &w);
+        let (vals, _) = float_eigen(&m);
+        if vals[0] < min_est.0 {
+            min_est = (vals[0], i);
+        }
+        if vals[vals.len() - 1] > max_est.0 {
+            max_est = (vals[vals.len() - 1], i);
+        }
+    }
+    let start_of = |i: usize| witness_start(pb, cands[i]);
+
+    let mu1 = match &silent {
+        Some((i, _)) => {
+            let s = start_of(*i);
+            MuBound {
+                enclosure: iv(0.0, mu1_upper_at(pb, s).0),
+                start: s,
+            }
+        }
+        None => {
+            let s = start_of(min_est.1);
+            let upper = mu1_upper_at(pb, s).0;
+            let lower = back_off(min_est.0, |a| prove_mu1_at_least(pb, a).is_ok(), -1.0);
+            MuBound {
+                enclosure: iv(lower.max(0.0).min(upper), upper),
+                start: s,
+            }
+        }
+    };
+    let s2 = start_of(max_est.1);
+    let lower2 = mu2_lower_at(pb, s2);
+    let upper2 = back_off(max_est.0, |b| prove_mu2_at_most(pb, b).is_ok(), 1.0);
+    PeBounds {
+        mu1,
+        mu2: MuBound {
+            enclosure: iv(lower2, upper2.max(lower2)),
+            start: s2,
+        },
+        silent: silent.map(|(_, rows)| rows),
+    }
+}
+
+/// Moves `est` by growing steps in `direction` until `proves` accepts it; for the lower
+/// bound on `μ₁` it ends at 0 (always true).
+fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
+    let mut delta = est.abs().max(1e-300) * 4.0 * f64::EPSILON;
+    for _ in 0..60 {
+        let x = est + direction * delta;
+        if proves(x) {
+            return x;
+        }
+        delta *= 4.0;
+    }
+    if direction < 0.0 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// A float window start inside the candidate interval `s` and provably in the domain.
+fn witness_start(pb: &WindowProblem<'_>, s: Interval) -> f64 {
+    for x in [s.mid(), s.sup(), s.inf()] {
+        if pb.start_in_domain(x) {
+            return x;
+        }
+    }
+    // Nudge inward (finite horizon ends): the nearest provable start.
+    let mut x = s.mid();
+    for _ in 0..8 {
+        x = crate::model::decimal::next_up(x);
+        if pb.start_in_domain(x) {
+            return x;
+        }
+    }
+    let mut x = s.mid();
+    for _ in 0..8 {
+        x = crate::model::decimal::next_down(x);
+        if pb.start_in_domain(x) {
+            return x;
+        }
+    }
+    s.mid()
+}

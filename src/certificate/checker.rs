@@ -1,0 +1,367 @@
+//! The trusted checker: re-proves every claim of a certificate from its inputs.
+//!
+//! It depends on the model (to read the inputs), the format, and the interval layer only —
+//! never on `bounds` or `optimize` — so whatever found the certificate, the proof here is
+//! independent of it. Every claim gets one line: it holds, or it is refused with the reason.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use inari::Interval;
+use sha2::{Digest, Sha256};
+
+use crate::model::{self, InputError, Network, TreeCoords};
+use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
+use crate::rigor::pe::{
+    integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
+    WindowProblem,
+};
+use crate::rigor::rates::{paper_constant, paper_q, paper_rate};
+use crate::rigor::scalar::iv;
+use crate::rigor::window::CumulativeIntegrals;
+
+use super::format::{Bound, Certificate, RateClaim, SCHEMA};
+
+/// The verdict on one claim.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClaimResult {
+    /// The claim, e.g. `pe.mu1 ≥ 2.03`.
+    pub claim: String,
+    /// `None` when it holds; the reason otherwise.
+    pub refusal: Option<String>,
+}
+
+impl fmt::Display for ClaimResult {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.refusal {
+            None => write!(f, "holds    {}", self.claim),
+            Some(r) => write!(f, "REFUSED  {}: {}", self.claim, r),
+        }
+    }
+}
+
+/// The checker's report on one certificate.
+#[derive(Clone, Debug)]
+pub struct CheckReport {
+    pub certificate: PathBuf,
+    pub results: Vec<ClaimResult>,
+}
+
+impl CheckReport {
+    /// True when every claim holds (exit code 0); otherwise the exit code is 1.
+    pub fn all_hold(&self) -> bool {
+        self.results.iter().all(|r| r.refusal.is_none())
+    }
+}
+
+/// A certificate that cannot be checked at all (exit code 2): unreadable or malformed file,
+/// or an input that cannot be parsed.
+#[derive(Debug)]
+pub enum CheckError {
+    Input(InputError),
+}
+
+impl fmt::Display for CheckError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CheckError::Input(e) => e.fmt(f),
+        }
+    }
+}
+
+impl From<InputError> for CheckError {
+    fn from(e: InputError) -> Self {
+        CheckError::Input(e)
+    }
+}
+
+struct Claims {
+    results: Vec<ClaimResult>,
+}
+
+impl Claims {
+    fn push(&mut self, claim: String, refusal: Option<String>) -> bool {
+        let ok = refusal.is_none();
+        self.results.push(ClaimResult { claim, refusal });
+        ok
+    }
+}
+
+/// Reads and re-proves the certificate at `path`.
+pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::file(path, format!("cannot read certificate: {e}")))?;
+    let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
+        InputError::line(
+            path,
+            e.line(),
+            Some(e.column()),
+            format!("not a pecert certificate: {e}"),
+        )
+    })?;
+    let mut c = Claims {
+        results: Vec::new(),
+    };
+    let report = |c: Claims| CheckReport {
+        certificate: path.to_path_buf(),
+        results: c.results,
+    };
+    if cert.schema != SCHEMA {
+        return Err(InputError::field(
+            path,
+            "schema",
+            None,
+            format!("schema `{}` is not `{SCHEMA}`", cert.schema),
+        )
+        .into());
+    }
+    let base = path.parent().unwrap_or(Path::new("."));
+
+    // Inputs: unchanged bytes, then the model from them.
+    let mut network_path = None;
+    let mut inputs_ok = true;
+    for input in &cert.inputs {
+        let p = base.join(&input.path);
+        let bytes = std::fs::read(&p)
+            .map_err(|e| InputError::file(&p, format!("cannot read input: {e}")))?;
+        let digest = hex(&Sha256::digest(&bytes));
+        inputs_ok &= c.push(
+            format!("input {} ({}) unchanged", input.path, input.role),
+            (digest != input.sha256)
+                .then(|| format!("SHA-256 is {digest}, certificate says {}", input.sha256)),
+        );
+        if input.role == "network" {
+            network_path = Some(p);
+        }
+    }
+    let Some(network_path) = network_path else {
+        return Err(InputError::field(path, "inputs", None, "no input with role `network`").into());
+    };
+    if !inputs_ok {
+        return Ok(report(c));
+    }
+    let net = model::load_network(&network_path)?;
+    let a = &cert.assumptions;
+
+    // Assumptions that must match the inputs.
+    let mut assumptions_ok = c.push(
+        format!("assumption: hold = {}, periodic = {}", a.hold, a.periodic),
+        (a.hold != "zoh" || a.periodic != net.signals.periodic).then(|| {
+            format!(
+                "the signals are hold = zoh, periodic = {}",
+                net.signals.periodic
+            )
+        }),
+    );
+    let file_band = net.signals.uncertainty.map(|d| d.nearest);
+    assumptions_ok &= c.push(
+        format!("assumption: uncertainty band {:?}", a.uncertainty),
+        (a.uncertainty != file_band).then(|| format!("the network file's band is {file_band:?}")),
+    );
+    let tree = tree_indices(&net, &a.tree);
+    assumptions_ok &= c.push(
+        format!("assumption: tree {} is a spanning tree", a.tree.join(",")),
+        tree.as_ref().err().cloned(),
+    );
+    let gain = positive_interval(&a.gain);
+    let window = positive_interval(&a.window);
+    assumptions_ok &= c.push(
+        format!("assumption: gain k ∈ [{}, {}]", a.gain.lower, a.gain.upper),
+        gain.is_none()
+            .then(|| "not an interval of positive numbers".to_string()),
+    );
+    let horizon =
+        net.signals.end.enclosure - net.signals.times.first().expect("validated").enclosure;
+    // Not provably longer than the horizon (a window equal to it leaves one start, t₀ = t_0).
+    let window_fits = window.is_some_and(|w| net.signals.periodic || w.inf() <= horizon.sup());
+    assumptions_ok &= c.push(
+        format!(
+            "assumption: window T ∈ [{}, {}]",
+            a.window.lower, a.window.upper
+        ),
+        (!window_fits).then(|| {
+            "not a positive interval (no longer than the horizon when not periodic)".to_string()
+        }),
+    );
+    if !assumptions_ok {
+        return Ok(report(c));
+    }
+    let (tree, gain, window) = (
+        tree.expect("checked"),
+        gain.expect("checked"),
+        window.expect("checked"),
+    );
+    let coords = TreeCoords::new(&net.graph, &tree);
+    let p = coords.p();
+
+    // λ(Λ): eigenvalues of the exact integer matrix L_e.
+    let le = integer_matrix(&coords.le);
+    let (_, vecs) = float_eigen(&le);
+    let v_min: Vec<f64> = vecs.column(0).iter().copied().collect();
+    let v_max: Vec<f64> = vecs.column(p - 1).iter().copied().collect();
+    let l = &cert.lambda;
+    let mut lambda_ok = c.push(
+        format!("lambda.min ≥ {}", l.min.lower),
+        (!prove_lambda_min_above(&le, l.min.lower))
+            .then(|| "L_e − lower·I is not provably positive definite".into()),
+    );
+    lambda_ok &= c.push(
+        format!("lambda.min ≤ {}", l.min.upper),
+        upper_refusal(rayleigh(&le, &v_min).sup(), l.min.upper),
+    );
+    lambda_ok &= c.push(
+        format!("lambda.max ≤ {}", l.max.upper),
+        (!prove_lambda_max_below(&le, l.max.upper))
+            .then(|| "upper·I − L_e is not provably positive definite".into()),
+    );
+    lambda_ok &= c.push(
+        format!("lambda.max ≥ {}", l.max.lower),
+        lower_refusal(rayleigh(&le, &v_max).inf(), l.max.lower),
+    );
+
+    // PE constants over all window starts.
+    let cum = CumulativeIntegrals::new(&net.signals);
+    let pb = WindowProblem {
+        cum: &cum,
+        coords: &coords,
+        window,
+    };
+    let starts = pb.candidates().len();
+    let pe = &cert.pe;
+    let mut pe_ok = c.push(
+        format!(
+            "pe.mu1 ≥ {} (all {starts} breakpoint window starts)",
+            pe.mu1.lower
+        ),
+        prove_mu1_at_least(&pb, pe.mu1.lower).err().map(|r| {
+            format!(
+                "{} at t₀ ∈ [{}, {}]",
+                r.reason,
+                r.start.inf(),
+                r.start.sup()
+            )
+        }),
+    );
+    pe_ok &= c.push(
+        format!("pe.mu1 ≤ {} (window start {})", pe.mu1.upper, pe.mu1.start),
+        if pb.start_in_domain(pe.mu1.start) {
+            upper_refusal(mu1_upper_at(&pb, pe.mu1.start).0, pe.mu1.upper)
+        } else {
+            Some("the witness start is not a window start of the signals".into())
+        },
+    );
+    pe_ok &= c.push(
+        format!(
+            "pe.mu2 ≤ {} (all {starts} breakpoint window starts)",
+            pe.mu2.upper
+        ),
+        prove_mu2_at_most(&pb, pe.mu2.upper).err().map(|r| {
+            format!(
+                "{} at t₀ ∈ [{}, {}]",
+                r.reason,
+                r.start.inf(),
+                r.start.sup()
+            )
+        }),
+    );
+    pe_ok &= c.push(
+        format!("pe.mu2 ≥ {} (window start {})", pe.mu2.lower, pe.mu2.start),
+        if pb.start_in_domain(pe.mu2.start) {
+            lower_refusal(mu2_lower_at(&pb, pe.mu2.start), pe.mu2.lower)
+        } else {
+            Some("the witness start is not a window start of the signals".into())
+        },
+    );
+
+    // Rates, from the constants just proved.
+    if let Some(claim) = &cert.rates.paper {
+        let name = "rates.paper";
+        let refusal = if !(lambda_ok && pe_ok) {
+            Some("depends on a refused lambda or pe claim".to_string())
+        } else if pe.mu1.lower <= 0.0 {
+            Some("the paper's theorem needs μ₁ > 0".to_string())
+        } else {
+            let q = paper_q(
+                gain,
+                iv(l.min.lower, l.min.upper),
+                iv(l.max.lower, l.max.upper),
+                iv(pe.mu1.lower, pe.mu1.upper),
+                iv(pe.mu2.lower, pe.mu2.upper),
+                p,
+            );
+            rate_refusal(
+                claim,
+                paper_rate(q, window),
+                paper_constant(
+                    iv(l.min.lower, l.min.upper),
+                    iv(l.max.lower, l.max.upper),
+                    q,
+                ),
+            )
+        };
+        push_rate(&mut c, name, claim, refusal);
+    }
+    Ok(report(c))
+}
+
+fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, refusal: Option<String>) {
+    c.push(
+        format!(
+            "{name} ∈ [{}, {}], constant ≤ {}",
+            claim.lower, claim.upper, claim.constant.upper
+        ),
+        refusal,
+    );
+}
+
+/// A rate claim holds when its enclosure contains the proved enclosure of the rate and of the
+/// constant (so `rate ≥ lower` and `C ≤ constant.upper` are proved).
+fn rate_refusal(claim: &RateClaim, rate: Interval, constant: Interval) -> Option<String> {
+    if rate.is_empty() || constant.is_empty() {
+        return Some("the rate formula has no value for these constants".into());
+    }
+    if claim.lower > rate.inf() {
+        return Some(format!("rate proved only ≥ {}", rate.inf()));
+    }
+    if claim.upper < rate.sup() {
+        return Some(format!("rate proved only ≤ {}", rate.sup()));
+    }
+    if claim.constant.upper < constant.sup() || claim.constant.lower > constant.inf() {
+        return Some(format!(
+            "constant proved only in [{}, {}]",
+            constant.inf(),
+            constant.sup()
+        ));
+    }
+    None
+}
+
+fn upper_refusal(proved_upper: f64, claimed: f64) -> Option<String> {
+    (proved_upper > claimed).then(|| format!("proved only ≤ {proved_upper}"))
+}
+
+fn lower_refusal(proved_lower: f64, claimed: f64) -> Option<String> {
+    (proved_lower < claimed).then(|| format!("proved only ≥ {proved_lower}"))
+}
+
+fn positive_interval(b: &Bound) -> Option<Interval> {
+    (b.lower > 0.0 && b.lower <= b.upper && b.upper.is_finite()).then(|| iv(b.lower, b.upper))
+}
+
+fn tree_indices(net: &Network, names: &[String]) -> Result<Vec<usize>, String> {
+    let idx = names
+        .iter()
+        .map(|n| {
+            net.graph
+                .edge_index(n)
+                .ok_or_else(|| format!("no edge named {n}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    net.graph.check_spanning_tree(&idx)?;
+    Ok(idx)
+}
+
+/// Lower-case hex of bytes.
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}

@@ -1,0 +1,10 @@
+//! Certificates: the file format, the writer (from an analysis), and the trusted checker.
+//!
+//! `checker` imports only `model`, `format` and `rigor` — see its header.
+
+pub mod checker;
+pub mod format;
+pub mod writer;
+
+pub use checker::{check_certificate, CheckReport, ClaimResult};
+pub use format::{Certificate, SCHEMA};

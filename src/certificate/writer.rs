@@ -1,0 +1,150 @@
+//! Builds a certificate from an analysis. Untrusted: whatever it writes, the checker re-proves.
+
+use std::path::{Component, Path, PathBuf};
+
+use crate::bounds::PaperAnalysis;
+use crate::model::Network;
+
+use super::format::{
+    Assumptions, Bound, Certificate, InputRef, LambdaClaims, PeClaims, RateClaim, RateClaims,
+    WitnessedBound, SCHEMA,
+};
+
+/// What a certificate states for the analysis of `net`, to be written at `out`.
+pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) -> Certificate {
+    let base = out.parent().unwrap_or(Path::new("."));
+    let net_dir = net.path.parent().unwrap_or(Path::new("."));
+    let roles = ["network", "signals"];
+    let inputs = net
+        .inputs
+        .iter()
+        .zip(roles)
+        .map(|(f, role)| {
+            let on_disk = if role == "network" {
+                net.path.clone()
+            } else {
+                net_dir.join(&f.path)
+            };
+            InputRef {
+                role: role.to_string(),
+                path: relative_path(&on_disk, base).to_string_lossy().into_owned(),
+                sha256: f.sha256.clone(),
+            }
+        })
+        .collect();
+    let b = |x: inari::Interval| Bound {
+        lower: x.inf(),
+        upper: x.sup(),
+    };
+    let tree: Vec<String> = analysis
+        .coords
+        .tree
+        .iter()
+        .map(|&e| net.graph.edges[e].name.clone())
+        .collect();
+    let window_starts = if net.signals.periodic {
+        "every real window start t₀ (the signals repeat with period t_N − t_0)".to_string()
+    } else {
+        "every window start t₀ in [t_0, t_N − T] (finite horizon)".to_string()
+    };
+    let pe = &analysis.pe;
+    let mut notes = Vec::new();
+    if let Some(silent) = &pe.silent {
+        let names: Vec<&str> = silent
+            .iter()
+            .map(|&a| net.graph.edges[analysis.coords.tree[a]].name.as_str())
+            .collect();
+        notes.push(format!(
+            "μ₁ = 0: the window starting at t₀ = {} is not persistently exciting (silent tree \
+             edges: {}); no rate is claimed",
+            pe.mu1.start,
+            if names.is_empty() {
+                "none, but the active edges do not connect the graph".to_string()
+            } else {
+                names.join(", ")
+            }
+        ));
+    }
+    let paper = analysis.rate.as_ref().map(|r| RateClaim {
+        lower: r.rate.inf(),
+        upper: r.rate.sup(),
+        constant: b(r.constant),
+        statement: format!(
+            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for all t ≥ t₀ and {window_starts}, with \
+             r = rates.paper.lower, C = rates.paper.constant.upper, x_T = D_Tᵀx the tree-edge \
+             states (the paper's Theorem, boxed formula with k² in K_δ)"
+        ),
+    });
+    Certificate {
+        schema: SCHEMA.to_string(),
+        tool: format!("pecert {}", env!("CARGO_PKG_VERSION")),
+        name: net.name.clone(),
+        inputs,
+        assumptions: Assumptions {
+            gain: b(net.gain.enclosure),
+            tree,
+            window: b(analysis.window),
+            hold: "zoh".to_string(),
+            periodic: net.signals.periodic,
+            uncertainty: net.signals.uncertainty.map(|d| d.nearest),
+            window_starts,
+        },
+        lambda: LambdaClaims {
+            min: b(analysis.lambda_min),
+            max: b(analysis.lambda_max),
+        },
+        pe: PeClaims {
+            mu1: WitnessedBound {
+                lower: pe.mu1.enclosure.inf(),
+                upper: pe.mu1.enclosure.sup(),
+                start: pe.mu1.start,
+            },
+            mu2: WitnessedBound {
+                lower: pe.mu2.enclosure.inf(),
+                upper: pe.mu2.enclosure.sup(),
+                start: pe.mu2.start,
+            },
+        },
+        rates: RateClaims { paper },
+        notes,
+    }
+}
+
+/// `target` relative to the folder `base` (both made absolute against the current folder;
+/// no symlink resolution, so paths stay as the user sees them).
+pub fn relative_path(target: &Path, base: &Path) -> PathBuf {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let abs = |p: &Path| {
+        normalize(&if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            cwd.join(p)
+        })
+    };
+    let (t, b) = (abs(target), abs(base));
+    let tc: Vec<Component> = t.components().collect();
+    let bc: Vec<Component> = b.components().collect();
+    let common = tc.iter().zip(&bc).take_while(|(x, y)| x == y).count();
+    let mut out = PathBuf::new();
+    for _ in common..bc.len() {
+        out.push("..");
+    }
+    for c in &tc[common..] {
+        out.push(c.as_os_str());
+    }
+    out
+}
+
+fn normalize(p: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}

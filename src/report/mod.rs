@@ -1,0 +1,3 @@
+//! What a person reads: text tables now; plots and simulation traces later.
+
+pub mod text;

@@ -1,0 +1,115 @@
+//! Plain-text reports.
+
+use std::fmt::Write;
+
+use inari::Interval;
+
+use crate::app::Certified;
+
+/// `[lo, hi]` with 10 significant digits, rounded outward so the printed interval still
+/// encloses the proved one.
+pub fn show(x: Interval) -> String {
+    format!("[{}, {}]", sig_down(x.inf()), sig_up(x.sup()))
+}
+
+fn sig(x: f64, up: bool) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let s = format!("{x:.9e}");
+    let v: f64 = s.parse().expect("formatted float");
+    if (up && v >= x) || (!up && v <= x) {
+        return s;
+    }
+    // Rounded the wrong way: move the last printed digit one unit outward.
+    let (mant, exp) = s.split_once('e').expect("exponent form");
+    let m: f64 = mant.parse().expect("mantissa");
+    let m = if up {
+        m + 1e-9 * m.signum() * m.signum()
+    } else {
+        m - 1e-9
+    };
+    format!("{m:.9}e{exp}")
+}
+
+fn sig_down(x: f64) -> String {
+    sig(x, false)
+}
+
+fn sig_up(x: f64) -> String {
+    sig(x, true)
+}
+
+/// The report `pecert certify` prints.
+pub fn certify_text(c: &Certified) -> String {
+    let net = &c.network;
+    let a = &c.analysis;
+    let s = &net.signals;
+    let mut o = String::new();
+    let tree: Vec<&str> = a
+        .coords
+        .tree
+        .iter()
+        .map(|&e| net.graph.edges[e].name.as_str())
+        .collect();
+    let _ = writeln!(
+        o,
+        "network   {}: {} agents, {} edges, {} samples on [{}, {}], {}",
+        net.name,
+        net.graph.n(),
+        net.graph.m(),
+        s.len(),
+        s.times[0].nearest,
+        s.end.nearest,
+        if s.periodic {
+            "periodic"
+        } else {
+            "finite horizon"
+        }
+    );
+    let _ = writeln!(o, "gain      k ∈ {}", show(net.gain.enclosure));
+    let _ = writeln!(o, "tree      {} ({})", tree.join(","), c.tree_source);
+    let _ = writeln!(o, "window    T ∈ {} ({})", show(a.window), c.window_source);
+    let _ = writeln!(
+        o,
+        "λ(Λ)      λ_min ∈ {}, λ_max ∈ {}",
+        show(a.lambda_min),
+        show(a.lambda_max)
+    );
+    let _ = writeln!(
+        o,
+        "PE        μ₁ ∈ {} (attained at t₀ = {})",
+        show(a.pe.mu1.enclosure),
+        a.pe.mu1.start
+    );
+    let _ = writeln!(
+        o,
+        "          μ₂ ∈ {} (attained at t₀ = {})",
+        show(a.pe.mu2.enclosure),
+        a.pe.mu2.start
+    );
+    match &a.rate {
+        Some(r) => {
+            let _ = writeln!(o, "paper     q ∈ {}", show(r.q));
+            let _ = writeln!(o, "          rate ∈ {}", show(r.rate));
+            let _ = writeln!(o, "          constant C ∈ {}", show(r.constant));
+            let _ = writeln!(
+                o,
+                "guarantee ‖x_T(t)‖₂ ≤ {} · exp(−{} · (t − t₀)) · ‖x_T(t₀)‖₂ for all t ≥ t₀, {}",
+                sig_up(r.constant.sup()),
+                sig_down(r.rate.inf()),
+                c.certificate.assumptions.window_starts
+            );
+        }
+        None => {
+            let note = c
+                .certificate
+                .notes
+                .first()
+                .cloned()
+                .unwrap_or_else(|| "μ₁ is not proved positive; no rate is claimed".into());
+            let _ = writeln!(o, "paper     no rate: {note}");
+        }
+    }
+    o
+}

@@ -1,0 +1,41 @@
+//! Rate formulas evaluated in interval arithmetic from proved constants.
+
+use inari::Interval;
+
+use super::log::ln_inv_one_minus;
+use super::scalar::{iv, point, sqrt_int};
+
+/// The paper's contraction factor per window (its boxed formula, with `k²` in `K_δ` as its
+/// final formula requires):
+///
+/// `q = 2 k λ_min(Λ) μ₁ / (1 + k √p λ_max(Λ) μ₂)²`
+///
+/// Enclosed over the boxes of its arguments, then intersected with `[0, 1/2]`, where `q`
+/// provably lies (`(1 + x)² ≥ 4x` with `x = k√p λ_max μ₂ ≥ k λ_min μ₁`).
+pub fn paper_q(
+    k: Interval,
+    lambda_min: Interval,
+    lambda_max: Interval,
+    mu1: Interval,
+    mu2: Interval,
+    p: usize,
+) -> Interval {
+    let denom = (point(1.0) + k * sqrt_int(p) * lambda_max * mu2).sqr();
+    let q = point(2.0) * k * lambda_min * mu1 / denom;
+    let q = q.intersection(iv(0.0, 0.5));
+    if q.is_empty() {
+        // Only possible if the inputs are inconsistent; an empty claim is refused upstream.
+        return q;
+    }
+    q
+}
+
+/// `rate = ln(1/(1 − q)) / (2T)` (enclosed).
+pub fn paper_rate(q: Interval, window: Interval) -> Interval {
+    ln_inv_one_minus(q) / (point(2.0) * window)
+}
+
+/// The paper's envelope constant `√(λ_max / (λ_min (1 − q)))` (enclosed).
+pub fn paper_constant(lambda_min: Interval, lambda_max: Interval, q: Interval) -> Interval {
+    (lambda_max / (lambda_min * (point(1.0) - q))).sqrt()
+}
