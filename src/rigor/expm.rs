@@ -1,1 +1,333 @@
-//! Matrix exponential enclosures (issue B).
+//! Matrix exponential enclosures (issue B): scaled Taylor series with a proved tail bound,
+//! then repeated squaring, all in interval arithmetic (inari has no `exp` without MPFR, and
+//! none is needed: only `+ − × ÷`).
+//!
+//! Three entry points:
+//!
+//! - [`expm_enclosure`]: `exp(A)` for every `A` in a square interval matrix (general case);
+//! - [`expm_neg_laplacian`]: `exp(−t L)` for Laplacian members `L` and `t ≥ 0`, written so that
+//!   every intermediate is entrywise non-negative (no cancellation), with the result clipped to
+//!   the doubly-stochastic box `[0, 1]`: widths of long products of such factors grow
+//!   linearly in the number of factors, not exponentially (DESIGN §3);
+//! - [`product`]: the window product `F_N ⋯ F_1` of interval factors.
+//!
+//! # The common core (proof)
+//!
+//! Let `𝐀` be an interval matrix and `a ≥ ‖A‖_∞` for every `A ∈ 𝐀` (from
+//! [`IMatrix::norm_inf_upper`], rounded up). Choose the least `s ≥ 0` with `a / 2^s ≤ 1/2`
+//! and put `𝐁 = 𝐀 · 2^{−s}` (interval scaling, enclosed) and `b ≥ a / 2^s` (rounded up), so
+//! every `B = A/2^s` lies in `𝐁` and has `‖B‖_∞ ≤ b ≤ 1/2`.
+//!
+//! *Taylor part.* `T_K(𝐁) = Σ_{j=0}^{K} 𝐁^j / j!`, evaluated by Horner
+//! (`P_K = I`, `P_{j−1} = I + (𝐁 P_j)/j`, `T_K = P_0`) in interval arithmetic. By inclusion
+//! isotonicity of interval operations, `T_K(B) ∈ T_K(𝐁)` for every `B ∈ 𝐁` (each occurrence of
+//! `𝐁` ranging independently only enlarges the set).
+//!
+//! *Tail.* `‖·‖_∞` is submultiplicative, so `‖B^j‖ ≤ b^j` and, since
+//! `(K+1)!/(K+1+i)! ≤ (K+2)^{−i}`,
+//! `‖Σ_{j>K} B^j/j!‖_∞ ≤ Σ_{i≥0} b^{K+1+i}/(K+1+i)! ≤ b^{K+1}/(K+1)! · 1/(1 − b/(K+2)) =: r`
+//! (computed in interval arithmetic, upper end taken). Every entry of a matrix is bounded in
+//! modulus by its `∞`-norm, so `exp(B) ∈ T_K(𝐁) + [−r, r]` entrywise. When every member `B`
+//! of interest is entrywise non-negative, so is the tail, and `[0, r]` suffices.
+//! With `K = 16` and `b ≤ 1/2`, `r < 2.2·10⁻²⁰`.
+//!
+//! *Squaring.* `exp(A) = exp(B)^{2^s}`. If `𝐄 ∋ exp(B)` then the interval product `𝐄·𝐄`
+//! contains `{X Y : X, Y ∈ 𝐄} ∋ exp(B)²`; `s` squarings give an enclosure of `exp(A)`.
+
+use inari::Interval;
+
+use super::matrix::IMatrix;
+use super::scalar::{iv, point};
+
+/// Taylor degree `K`. With `‖B‖_∞ ≤ 1/2` the tail is below `2.2·10⁻²⁰`, far under one ulp of
+/// the entries that matter (the identity part is `1`).
+pub const TAYLOR_DEGREE: usize = 16;
+
+/// Largest number of squarings accepted; beyond that (`‖A‖_∞ > 2^{999}`) the enclosure is
+/// the whole real line in every entry (true, and useless, as any finite answer would be).
+const MAX_SQUARINGS: u32 = 1000;
+
+/// `A / d` entrywise (enclosed; one outward rounding per entry).
+fn div_scalar(a: &IMatrix, d: Interval) -> IMatrix {
+    IMatrix::from_fn(a.rows(), a.cols(), |i, j| a[(i, j)] / d)
+}
+
+/// `A + x` entrywise (enclosed).
+fn add_entrywise(a: &IMatrix, x: Interval) -> IMatrix {
+    IMatrix::from_fn(a.rows(), a.cols(), |i, j| a[(i, j)] + x)
+}
+
+/// Entries all `(−∞, ∞)`: the trivial enclosure.
+fn entire(n: usize) -> IMatrix {
+    IMatrix::from_fn(n, n, |_, _| Interval::ENTIRE)
+}
+
+/// The core described in the module docs: an enclosure of `exp(A)` for every `A ∈ a`, and,
+/// with `nonneg`, for every `A ∈ a` that is entrywise non-negative (the tail is then put in
+/// `[0, r]` instead of `[−r, r]`). `None` when the norm bound is not finite or too large.
+fn scaled_taylor_squaring(a: &IMatrix, nonneg: bool) -> Option<IMatrix> {
+    let n = a.rows();
+    assert_eq!(n, a.cols(), "the matrix exponential needs a square matrix");
+    // `norm_inf_upper` needs finite, non-empty entries; otherwise there is no finite bound.
+    let bounded = (0..n).all(|i| {
+        (0..n).all(|j| {
+            let x = a[(i, j)];
+            !x.is_empty() && x.inf().is_finite() && x.sup().is_finite()
+        })
+    });
+    if !bounded {
+        return None;
+    }
+    let norm = a.norm_inf_upper();
+    if !norm.is_finite() {
+        return None;
+    }
+    // Least s with norm / 2^s ≤ 1/2; `p = 2^s` is exact (doubling, no overflow for s ≤ 1000).
+    let mut s = 0u32;
+    let mut p = 1.0f64;
+    while norm > 0.5 * p {
+        if s == MAX_SQUARINGS {
+            return None;
+        }
+        s += 1;
+        p *= 2.0;
+    }
+    let pi = point(p);
+    let b = div_scalar(a, pi);
+    // b_norm ≥ ‖A‖/2^s ≥ ‖B‖ for every member; ≤ 1/2 up to rounding of an exact division.
+    let b_norm = (point(norm) / pi).sup();
+
+    // Horner: P_K = I, P_{j−1} = I + (B P_j)/j.
+    let id = IMatrix::identity(n);
+    let mut t = id.clone();
+    for j in (1..=TAYLOR_DEGREE).rev() {
+        t = id.add(&div_scalar(&b.mul(&t), point(j as f64)));
+    }
+
+    // Tail bound r = b^{K+1}/(K+1)! / (1 − b/(K+2)), rounded up.
+    let bn = point(b_norm);
+    let mut num = point(1.0);
+    let mut fact = point(1.0);
+    for j in 1..=(TAYLOR_DEGREE + 1) {
+        num = num * bn;
+        fact = fact * point(j as f64);
+    }
+    let q = bn / point((TAYLOR_DEGREE + 2) as f64);
+    let r = (num / fact / (point(1.0) - q)).sup();
+    let tail = if nonneg { iv(0.0, r) } else { iv(-r, r) };
+    let mut e = add_entrywise(&t, tail);
+
+    for _ in 0..s {
+        e = e.mul(&e);
+    }
+    Some(e)
+}
+
+/// An enclosure of `{exp(A) : A ∈ a}` for a square interval matrix `a` (enclosed).
+///
+/// Definition: `exp(A) = Σ_{j≥0} A^j/j!`. Method and proof: scaling by `2^{−s}` so that
+/// `‖A‖_∞/2^s ≤ 1/2`, interval Taylor polynomial of degree [`TAYLOR_DEGREE`] by Horner, the
+/// tail `‖Σ_{j>K} B^j/j!‖_∞ ≤ ‖B‖^{K+1}/(K+1)! · 1/(1 − ‖B‖/(K+2))` added as `[−r, r]` to every
+/// entry, then `s` interval squarings; see the module documentation for the full argument.
+///
+/// Widths: for a general matrix, squaring doubles relative widths roughly `s` times (wrapping);
+/// for Laplacian exponentials prefer [`expm_neg_laplacian`], which avoids cancellation.
+/// If `‖A‖_∞` cannot be bounded by a finite number below `2^{999}`, every entry is `(−∞, ∞)`.
+///
+/// # Panics
+/// If `a` is not square.
+pub fn expm_enclosure(a: &IMatrix) -> IMatrix {
+    scaled_taylor_squaring(a, false).unwrap_or_else(|| entire(a.rows()))
+}
+
+/// An enclosure of `e^{x}` for every `x ≥ 0` in `x` (the 1×1 non-negative case of the core:
+/// all Taylor terms are non-negative, the tail lies in `[0, r]`). Requires `x.inf() ≥ 0`.
+fn exp_nonneg_scalar(x: Interval) -> Interval {
+    debug_assert!(x.inf() >= 0.0);
+    let m = IMatrix::from_fn(1, 1, |_, _| x);
+    match scaled_taylor_squaring(&m, true) {
+        Some(e) => e[(0, 0)],
+        None => iv(1.0, f64::INFINITY),
+    }
+}
+
+/// `x ∩ y`, or `x` itself when the intersection is empty.
+///
+/// Used to tighten an enclosure with a property every member of interest has: if the
+/// intersection is empty there is no member of interest and any answer is (vacuously) an
+/// enclosure, so keeping `x` avoids propagating empty intervals.
+fn tighten(x: Interval, y: Interval) -> Interval {
+    let z = x.intersection(y);
+    if z.is_empty() {
+        x
+    } else {
+        z
+    }
+}
+
+/// An enclosure of `exp(−t L)` for every Laplacian member `L ∈ l` and every `t ∈ t` with
+/// `t ≥ 0` (enclosed): the factor of a held Laplacian segment, `L = D W Dᵀ`, `t = k h`.
+///
+/// # What is assumed about `L`
+///
+/// The claim is about the members `L ∈ l` that are *symmetric, have zero row sums and
+/// non-positive off-diagonal entries* (a weighted graph Laplacian with non-negative edge
+/// weights; such an `L` is automatically positive semidefinite by diagonal dominance, though
+/// the proof does not use it). The caller guarantees that the true matrix is such a member;
+/// members of `l` that are not Laplacians are not covered. Only the part `t ≥ 0` of `t` is
+/// covered. If `l` holds no Laplacian at all the result is finite but says nothing.
+///
+/// # Proof
+///
+/// 1. *Tightening the input* (valid for every member of interest): off-diagonals are
+///    intersected with `(−∞, 0]`, mirrored entries with each other (symmetry), each diagonal
+///    entry with `−Σ_{j≠i} l_ij` (zero row sums) and with `[0, ∞)`, and `t` with `[0, ∞)`.
+/// 2. *Shift.* Let `c` be a float `≥ sup l_ii` for all `i`. Since `cI` commutes with `L`,
+///    `exp(−tL) = e^{−tc} · exp(N)` with `N = t(cI − L)`, and `N` is entrywise non-negative
+///    (diagonal `t(c − l_ii) ≥ 0`, off-diagonal `−t l_ij ≥ 0`); its interval enclosure
+///    `t·(cI − 𝐥)` has non-negative lower ends too (outward rounding of products and
+///    differences of non-negative numbers stays `≥ 0`).
+/// 3. *`exp(N)` without cancellation.* The core (module docs) with `N ≥ 0`: every Horner
+///    term, the tail (`[0, r]`), and every squaring involve only non-negative quantities, so
+///    relative widths stay at a few ulps per operation.
+/// 4. *`e^{−tc}`* is enclosed as `1 / 𝐞` where `𝐞 ∋ e^{tc}` comes from the same core on the
+///    1×1 matrix `[t c]` (non-negative: all Taylor terms `≥ 0`, tail in `[0, r]`); `𝐞 ≥ 1`, so
+///    the division is safe.
+/// 5. *Clipping.* `exp(−tL)` is entrywise non-negative (it is `e^{−tc}·exp(N)`, a positive
+///    multiple of a non-negative matrix), its rows sum to `1` (`L1 = 0` gives
+///    `exp(−tL)1 = 1`), and it is symmetric. A non-negative row summing to `1` has entries in
+///    `[0, 1]`; symmetry makes the matrix doubly stochastic. So each entry is intersected
+///    with `[0, 1]` and with its mirror: both hold for every member of interest.
+///
+/// The product of two enclosures in step 4–5 treats the two occurrences of `t` independently,
+/// which only enlarges the set; for narrow `t` (e.g. `k·h` with exact floats) this is harmless.
+///
+/// # Panics
+/// If `l` is not square, or if `t` has no non-negative part.
+pub fn expm_neg_laplacian(l: &IMatrix, t: Interval) -> IMatrix {
+    let n = l.rows();
+    assert_eq!(n, l.cols(), "a Laplacian is square");
+    let t = t.intersection(iv(0.0, f64::INFINITY));
+    assert!(!t.is_empty(), "expm_neg_laplacian needs t ≥ 0");
+
+    // 1. Tighten the input with the Laplacian structure.
+    let mut lt = l.symmetrize().unwrap_or_else(|| l.clone());
+    for i in 0..n {
+        for j in 0..n {
+            if i != j {
+                lt[(i, j)] = tighten(lt[(i, j)], iv(f64::NEG_INFINITY, 0.0));
+            }
+        }
+    }
+    for i in 0..n {
+        let off = (0..n)
+            .filter(|&j| j != i)
+            .fold(point(0.0), |acc, j| acc - lt[(i, j)]);
+        let d = tighten(lt[(i, i)], off);
+        lt[(i, i)] = tighten(d, iv(0.0, f64::INFINITY));
+    }
+
+    // 2. Shift: c ≥ every diagonal entry, N = t (cI − L) ≥ 0.
+    let c = (0..n).map(|i| lt[(i, i)].sup()).fold(0.0, f64::max);
+    if !c.is_finite() || !t.sup().is_finite() {
+        return IMatrix::from_fn(n, n, |_, _| iv(0.0, 1.0));
+    }
+    let ci = point(c);
+    let nmat = IMatrix::from_fn(n, n, |i, j| {
+        let x = if i == j { ci - lt[(i, i)] } else { -lt[(i, j)] };
+        // Both factors are ≥ 0 (c ≥ sup l_ii; off-diagonals ≤ 0), so is the product.
+        t * x
+    });
+
+    // 3.–4. exp(N) and e^{−tc}, both from non-negative series.
+    let e = scaled_taylor_squaring(&nmat, true);
+    let shift = point(1.0) / exp_nonneg_scalar(t * ci);
+    let mut out = match e {
+        Some(e) => e.scale(shift),
+        None => IMatrix::from_fn(n, n, |_, _| iv(0.0, 1.0)),
+    };
+
+    // 5. Doubly stochastic: symmetric, entries in [0, 1].
+    out = out.symmetrize().unwrap_or(out);
+    let unit = iv(0.0, 1.0);
+    for i in 0..n {
+        for j in 0..n {
+            out[(i, j)] = tighten(out[(i, j)], unit);
+        }
+    }
+    out
+}
+
+/// The window product `Φ = F_N ⋯ F_1` of interval factors, the first factor applied first:
+/// `product(&[F_1, …, F_N]) = F_N · … · F_1` (enclosed: interval matrix products, built up as
+/// `Φ_k = F_k Φ_{k−1}`). For non-negative doubly-stochastic factors every step multiplies the
+/// accumulated radius by a matrix of `∞`-norm 1, so widths grow additively.
+///
+/// # Panics
+/// If `factors` is empty (the dimension of the identity would be unknown) or shapes mismatch.
+pub fn product(factors: &[IMatrix]) -> IMatrix {
+    let (first, rest) = factors
+        .split_first()
+        .expect("product of no factors: dimension unknown");
+    rest.iter().fold(first.clone(), |acc, f| f.mul(&acc))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zero_matrix_gives_identity_up_to_tail() {
+        let e = expm_enclosure(&IMatrix::zeros(3, 3));
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!(e[(i, j)].contains(want));
+                assert!(e[(i, j)].wid() < 1e-18);
+            }
+        }
+    }
+
+    #[test]
+    fn scalar_exp_one_encloses_e() {
+        let x = exp_nonneg_scalar(point(1.0));
+        assert!(x.contains(std::f64::consts::E));
+        assert!(x.wid() < 1e-14, "width {}", x.wid());
+    }
+
+    #[test]
+    fn tail_is_tiny_for_half_norm() {
+        // ‖B‖ = 1/2 exactly: r = 2^{-17}/17! / (1 − 1/36) < 2.2e-20.
+        let m = IMatrix::from_fn(1, 1, |_, _| point(0.5));
+        let e = scaled_taylor_squaring(&m, false).unwrap();
+        assert!(e[(0, 0)].contains(0.5f64.exp()));
+        assert!(e[(0, 0)].wid() < 1e-15);
+    }
+
+    #[test]
+    fn unbounded_input_gives_entire() {
+        let m = IMatrix::from_fn(2, 2, |_, _| Interval::ENTIRE);
+        let e = expm_enclosure(&m);
+        assert!(e[(0, 1)].is_entire());
+    }
+
+    #[test]
+    fn laplacian_of_one_edge_matches_closed_form() {
+        // L = w [[1, −1], [−1, 1]]: exp(−tL) = ½[[1+e, 1−e], [1−e, 1+e]], e = exp(−2tw).
+        let w = 0.75;
+        let l = IMatrix::from_fn(2, 2, |i, j| point(if i == j { w } else { -w }));
+        let t = 0.3;
+        let m = expm_neg_laplacian(&l, point(t));
+        let e = (-2.0 * t * w).exp();
+        assert!((m[(0, 0)].mid() - 0.5 * (1.0 + e)).abs() < 1e-15);
+        assert!((m[(0, 1)].mid() - 0.5 * (1.0 - e)).abs() < 1e-15);
+        assert!(m.max_width() < 1e-15, "width {}", m.max_width());
+    }
+
+    #[test]
+    fn product_order_is_last_times_first() {
+        let a = IMatrix::from_fn(2, 2, |i, j| point([[1.0, 2.0], [0.0, 1.0]][i][j]));
+        let b = IMatrix::from_fn(2, 2, |i, j| point([[1.0, 0.0], [3.0, 1.0]][i][j]));
+        assert_eq!(product(&[a.clone(), b.clone()]), b.mul(&a));
+    }
+}
