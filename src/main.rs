@@ -26,10 +26,11 @@ enum Command {
         /// The network file (network.toml).
         network: PathBuf,
         /// Gain k (overrides the network file).
-        #[arg(long)]
+        // Negative numbers are values, so `--gain -1` reaches our own "> 0" check.
+        #[arg(long, allow_negative_numbers = true)]
         gain: Option<String>,
         /// Window length T (overrides [certify] window).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         window: Option<String>,
         /// Spanning tree edges, comma-separated (overrides [certify] tree).
         #[arg(long, value_delimiter = ',')]

@@ -1,5 +1,5 @@
 //! Bad inputs through the binary: `pecert certify NET.toml` exits with code 2 and prints the
-//! located error on stderr, never a panic. Ignored until the CLI is wired up.
+//! located error on stderr, never a panic.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -50,7 +50,6 @@ fn expect(stderr: &str, phrases: &[&str]) {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_missing_network_file() {
     let path = std::env::temp_dir().join("pecert-cli-bad-absent/network.toml");
     let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
@@ -64,7 +63,6 @@ fn cli_missing_network_file() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_toml_syntax_error() {
     let net = write("syntax", &NET.replace("end = 3", "end = = 3"), CSV);
     let stderr = certify_fails(&net, &[]);
@@ -72,7 +70,6 @@ fn cli_toml_syntax_error() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_unknown_key() {
     let net = write(
         "unknown_key",
@@ -83,7 +80,6 @@ fn cli_unknown_key() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_disconnected_graph() {
     let net = NET.replace(
         "edges = [[\"a\", \"b\"], [\"b\", \"c\"], [\"c\", \"d\"], [\"d\", \"a\"]]",
@@ -97,7 +93,6 @@ fn cli_disconnected_graph() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_negative_weight() {
     let net = write(
         "negative_weight",
@@ -108,14 +103,12 @@ fn cli_negative_weight() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_time_not_increasing() {
     let net = write("time", NET, "t,e1,e2,e3,e4\n0,1,0,1,0\n0,0,1,0,1\n");
     expect(&certify_fails(&net, &[]), &["w.csv:3:", "line 2"]);
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_gain_override_not_positive() {
     let net = write("gain_override", NET, CSV);
     expect(
@@ -125,11 +118,150 @@ fn cli_gain_override_not_positive() {
 }
 
 #[test]
-#[ignore = "needs CLI"]
 fn cli_window_override_too_long() {
     let net = write("window_override", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "3.5"]),
         &["command line", "--window", "longer than the horizon"],
+    );
+}
+
+/// A triangle plus a pendant node: `e1,e2,e3` is a cycle, so not a spanning tree.
+const TRIANGLE: &str = r#"name = "triangle"
+gain = 1.0
+nodes = ["a", "b", "c", "d"]
+edges = [["a", "b"], ["b", "c"], ["c", "a"], ["c", "d"]]
+
+[signals]
+file = "w.csv"
+hold = "zoh"
+end = 3
+periodic = false
+"#;
+
+#[test]
+fn cli_tree_override_unknown_edge() {
+    let net = write("tree_unknown", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--tree", "e1,e9,e3"]),
+        &[
+            "command line",
+            "--tree",
+            "unknown edge `e9`",
+            "e1, e2, e3, e4",
+        ],
+    );
+}
+
+#[test]
+fn cli_tree_override_too_few_edges() {
+    let net = write("tree_short", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--tree", "e1,e2"]),
+        &["command line", "--tree", "not a spanning tree", "3 edges"],
+    );
+}
+
+#[test]
+fn cli_tree_override_repeated_edge() {
+    let net = write("tree_repeat", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--tree", "e1,e1,e2"]),
+        &["--tree", "not a spanning tree", "e1 is listed twice"],
+    );
+}
+
+#[test]
+fn cli_tree_override_cycle() {
+    let net = write("tree_cycle", TRIANGLE, CSV);
+    expect(
+        &certify_fails(&net, &["--tree", "e1,e2,e3"]),
+        &["--tree", "not a spanning tree", "e3 closes a cycle"],
+    );
+}
+
+#[test]
+fn cli_tree_override_valid_is_accepted() {
+    // The same graph with a spanning tree: exit 0 (the failures above are about the tree).
+    let net = write("tree_ok", TRIANGLE, CSV);
+    let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
+        .arg("certify")
+        .arg(&net)
+        .args(["--tree", "e1,e2,e4"])
+        .output()
+        .expect("run pecert");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("tree      e1,e2,e4 (--tree)"), "{stdout}");
+}
+
+#[test]
+fn cli_gain_override_not_a_number() {
+    let net = write("gain_text", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--gain", "abc"]),
+        &["command line", "--gain", "`abc` is not a decimal number"],
+    );
+    expect(
+        &certify_fails(&net, &["--gain", "1.5x"]),
+        &["--gain", "`1.5x` is not a decimal number"],
+    );
+    expect(
+        &certify_fails(&net, &["--gain", "nan"]),
+        &["--gain", "`nan` is not a decimal number"],
+    );
+}
+
+#[test]
+fn cli_gain_override_not_finite() {
+    let net = write("gain_huge", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--gain", "1e400"]),
+        &["command line", "--gain", "not a finite number"],
+    );
+}
+
+#[test]
+fn cli_gain_override_negative() {
+    // A negative value must reach pecert's own check, not be taken for a flag by clap.
+    let net = write("gain_negative", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--gain", "-1"]),
+        &["command line", "--gain", "> 0", "found -1"],
+    );
+}
+
+#[test]
+fn cli_window_override_not_a_number() {
+    let net = write("window_text", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--window", "two"]),
+        &["command line", "--window", "`two` is not a decimal number"],
+    );
+    expect(
+        &certify_fails(&net, &["--window", "inf"]),
+        &["--window", "`inf` is not a decimal number"],
+    );
+    expect(
+        &certify_fails(&net, &["--window", ""]),
+        &["--window", "not a decimal number"],
+    );
+}
+
+#[test]
+fn cli_window_override_not_positive() {
+    let net = write("window_zero", NET, CSV);
+    expect(
+        &certify_fails(&net, &["--window", "0"]),
+        &["command line", "--window", "> 0"],
+    );
+    expect(
+        &certify_fails(&net, &["--window", "-2.5"]),
+        &["command line", "--window", "> 0", "found -2.5"],
     );
 }
