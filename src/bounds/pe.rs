@@ -5,8 +5,7 @@ use inari::Interval;
 
 use crate::rigor::eigen::float_eigen;
 use crate::rigor::pe::{
-    mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most, singular_window,
-    WindowProblem,
+    mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most, silent_window, WindowProblem,
 };
 use crate::rigor::scalar::iv;
 
@@ -34,15 +33,9 @@ pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
     let cands = pb.candidates();
     let mut min_est = (f64::INFINITY, 0usize);
     let mut max_est = (f64::NEG_INFINITY, 0usize);
-    let mut silent = None;
+    let silent = silent_window(pb);
     for (i, &s) in cands.iter().enumerate() {
-        let w = pb.integrals(s);
-        if silent.is_none() {
-            if let Some(rows) = singular_window(pb.coords, &w) {
-                silent = Some((i, rows));
-            }
-        }
-        let m = crate::rigor::pe::gramian_of(pb.coords, &w);
+        let m = pb.gramian(s);
         let (vals, _) = float_eigen(&m);
         if vals[0] < min_est.0 {
             min_est = (vals[0], i);
@@ -54,19 +47,16 @@ pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
     let start_of = |i: usize| witness_start(pb, cands[i]);
 
     let mu1 = match &silent {
-        Some((i, _)) => {
-            let s = start_of(*i);
-            MuBound {
-                enclosure: iv(0.0, mu1_upper_at(pb, s).0),
-                start: s,
-            }
-        }
+        Some(w) => MuBound {
+            enclosure: iv(0.0, 0.0),
+            start: w.start,
+        },
         None => {
             let s = start_of(min_est.1);
-            let upper = mu1_upper_at(pb, s).0;
+            let upper = mu1_upper_at(pb, s);
             let lower = back_off(min_est.0, |a| prove_mu1_at_least(pb, a).is_ok(), -1.0);
             MuBound {
-                enclosure: iv(lower.max(0.0).min(upper), upper),
+                enclosure: iv(lower.max(0.0).min(upper) + 0.0, upper),
                 start: s,
             }
         }
@@ -80,7 +70,7 @@ pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
             enclosure: iv(lower2, upper2.max(lower2)),
             start: s2,
         },
-        silent: silent.map(|(_, rows)| rows),
+        silent: silent.map(|w| w.silent_rows),
     }
 }
 

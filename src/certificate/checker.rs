@@ -14,7 +14,7 @@ use crate::model::{self, InputError, Network, TreeCoords};
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
 use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
-    WindowProblem,
+    silent_window, WindowProblem,
 };
 use crate::rigor::rates::{paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::iv;
@@ -244,10 +244,14 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     );
     pe_ok &= c.push(
         format!("pe.mu1 ≤ {} (window start {})", pe.mu1.upper, pe.mu1.start),
-        if pb.start_in_domain(pe.mu1.start) {
-            upper_refusal(mu1_upper_at(&pb, pe.mu1.start).0, pe.mu1.upper)
-        } else {
-            Some("the witness start is not a window start of the signals".into())
+        {
+            let rayleigh = if pb.start_in_domain(pe.mu1.start) {
+                upper_refusal(mu1_upper_at(&pb, pe.mu1.start), pe.mu1.upper)
+            } else {
+                Some("the witness start is not a window start of the signals".into())
+            };
+            // Failing that, a breakpoint window that is exactly singular proves μ₁ = 0.
+            rayleigh.filter(|_| !(pe.mu1.upper >= 0.0 && silent_window(&pb).is_some()))
         },
     );
     pe_ok &= c.push(

@@ -33,7 +33,7 @@ pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) ->
         })
         .collect();
     let b = |x: inari::Interval| Bound {
-        lower: x.inf(),
+        lower: x.inf() + 0.0,
         upper: x.sup(),
     };
     let tree: Vec<String> = analysis
@@ -95,7 +95,7 @@ pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) ->
         },
         pe: PeClaims {
             mu1: WitnessedBound {
-                lower: pe.mu1.enclosure.inf(),
+                lower: pe.mu1.enclosure.inf() + 0.0,
                 upper: pe.mu1.enclosure.sup(),
                 start: pe.mu1.start,
             },

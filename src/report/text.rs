@@ -13,6 +13,7 @@ pub fn show(x: Interval) -> String {
 }
 
 fn sig(x: f64, up: bool) -> String {
+    let x = x + 0.0; // −0 prints as 0
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }

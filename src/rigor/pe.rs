@@ -145,18 +145,12 @@ pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal
 }
 
 /// Upper bound on `μ₁ ≤ λ_min(M(s))` at the window start `s` (a float in the domain): the
-/// Rayleigh quotient of the midpoint's float eigenvector (enclosed). When the edges with a
-/// nonzero integral over this window do not connect the tree, `M(s)` is singular and `0` is
-/// returned exactly, with the silent tree edges.
-pub fn mu1_upper_at(pb: &WindowProblem<'_>, s: f64) -> (f64, Vec<usize>) {
-    let w = pb.integrals(point(s));
-    if let Some(silent) = singular_window(pb.coords, &w) {
-        return (0.0, silent);
-    }
-    let m = gramian_of(pb.coords, &w);
+/// Rayleigh quotient of the midpoint's float eigenvector (enclosed).
+pub fn mu1_upper_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
+    let m = pb.gramian(point(s));
     let (_, vecs) = float_eigen(&m);
     let v: Vec<f64> = vecs.column(0).iter().copied().collect();
-    (rayleigh(&m, &v).sup(), Vec::new())
+    rayleigh(&m, &v).sup()
 }
 
 /// Lower bound on `μ₂ ≥ λ_max(M(s))` at the window start `s` (enclosed, Rayleigh).
@@ -167,20 +161,136 @@ pub fn mu2_lower_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
     rayleigh(&m, &v).inf().max(0.0)
 }
 
-/// Decides exactly whether `M = Σ_e w_e r_e r_eᵀ` is singular because of silent edges.
+/// A window start at which `M(t₀)` is exactly singular (so `μ₁ = 0`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SilentWindow {
+    /// The window is `[t_i, t_i + T]` (`at_start`) or `[t_i − T, t_i]` (otherwise).
+    pub sample: usize,
+    pub at_start: bool,
+    /// Window start (the nominal float of `t_i` or `t_i − T`; informational).
+    pub start: f64,
+    /// Tree rows (indices into `coords.tree`) whose edges are silent in the window.
+    pub silent_rows: Vec<usize>,
+}
+
+/// Finds a breakpoint window in which the edges with a possibly nonzero weight do not
+/// connect the graph, which makes `M(t₀)` singular *exactly*: `λ_min = 0`.
 ///
-/// An edge is *active* when its integral may be positive (`sup > 0`). `M` has rank < p iff the
-/// active columns `r_e` do not span `ℝ^p` (equivalently: the active edges do not connect the
-/// graph), decided by exact integer elimination. Then `λ_min(M) = 0` exactly. Returns the tree
-/// rows (indices into `coords.tree`) whose edges are silent, when singular.
-pub fn singular_window(coords: &TreeCoords, w: &[Interval]) -> Option<Vec<usize>> {
+/// A window anchored at a sample time (`t₀ = t_i`, or `t₀ + T = t_i`) has one exact end; on the
+/// other end every segment that may overlap is included (a superset), so "every included
+/// sample of edge `e` is exactly 0" proves `∫ w_e = 0` over the true window.
+pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
+    let cum = pb.cum;
+    let n = cum.segments();
+    let m = cum.edges;
+    // prefix[e][j]: number of segments < j in which edge e may be nonzero.
+    let mut prefix = vec![vec![0usize; n + 1]; m];
+    for (e, pre) in prefix.iter_mut().enumerate() {
+        for j in 0..n {
+            pre[j + 1] = pre[j] + (cum.weights[j][e].sup() > 0.0) as usize;
+        }
+    }
+    let tau = cum.period;
+    // Active flags over the (unwrapped) segment range [a, b), a ≤ b, indices modulo N.
+    let active = |a: i64, b: i64| -> Vec<bool> {
+        (0..m)
+            .map(|e| {
+                let count = |k: i64| -> i64 {
+                    let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
+                    q * prefix[e][n] as i64 + prefix[e][r] as i64
+                };
+                count(b) - count(a) > 0
+            })
+            .collect()
+    };
+    // Time of sample index k (unwrapped), as an enclosure.
+    let time = |k: i64| -> Interval {
+        let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
+        match tau {
+            Some(t) => cum.times[r] + point(q as f64) * t,
+            None => cum.times[r],
+        }
+    };
+    let periodic = tau.is_some();
+    let max_wraps = if periodic {
+        (pb.window.sup() / tau.expect("periodic").inf()).ceil() as i64 + 2
+    } else {
+        1
+    };
+    for i in 0..n {
+        for at_start in [true, false] {
+            let (a, b) = if at_start {
+                // Segments j ≥ i with t_j < t_i + T (possibly).
+                let end = cum.times[i] + pb.window;
+                if !periodic && end.sup() > cum.times[n].inf() {
+                    continue;
+                }
+                // First k > i with t_k ≥ t_i + T surely not below: binary search (monotone).
+                let b = first_true(i as i64 + 1, i as i64 + max_wraps * n as i64, |k| {
+                    time(k).inf() >= end.sup()
+                });
+                (i as i64, b)
+            } else {
+                // Segments j < i with t_{j+1} > t_i − T (possibly).
+                let start = cum.times[i] - pb.window;
+                if !periodic && (i == 0 || start.inf() < cum.times[0].sup()) {
+                    continue;
+                }
+                // Smallest a < i such that segments a … i−1 may overlap: t_{a+1} > t_i − T.
+                let a = first_true(i as i64 - max_wraps * n as i64, i as i64 - 1, |k| {
+                    time(k + 1).sup() > start.inf()
+                });
+                (a, i as i64)
+            };
+            let act = active(a, b);
+            if rank_deficient(pb.coords, &act) {
+                let silent_rows = (0..pb.coords.p())
+                    .filter(|&r| !act[pb.coords.tree[r]])
+                    .collect();
+                let mut start = if at_start {
+                    cum.nominal_times[i]
+                } else {
+                    (cum.times[i] - pb.window).mid()
+                };
+                if let Some(t) = tau {
+                    // Report the start within the first period.
+                    while start < cum.nominal_times[0] {
+                        start += t.mid();
+                    }
+                }
+                return Some(SilentWindow {
+                    sample: i,
+                    at_start,
+                    start,
+                    silent_rows,
+                });
+            }
+        }
+    }
+    None
+}
+
+/// The first `k` in `[lo, hi]` with `pred(k)` for a monotone predicate (false … true);
+/// `hi` if none below it.
+fn first_true(mut lo: i64, mut hi: i64, pred: impl Fn(i64) -> bool) -> i64 {
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
+}
+
+/// Do the columns `r_e` of the active edges fail to span `ℝ^p`? (Equivalently: the active
+/// edges do not connect the graph.) Decided by exact integer elimination.
+fn rank_deficient(coords: &TreeCoords, active: &[bool]) -> bool {
     let p = coords.p();
-    // Rank of the active columns over the rationals, by exact integer elimination
-    // (entries stay small: columns are −1/0/1 path vectors; use i64 fraction-free steps).
-    let active: Vec<usize> = (0..w.len()).filter(|&e| w[e].sup() > 0.0).collect();
-    let mut rows: Vec<Vec<i64>> = active
-        .iter()
-        .map(|&e| (0..p).map(|a| coords.r[a][e] as i64).collect())
+    let mut rows: Vec<Vec<i64>> = (0..active.len())
+        .filter(|&e| active[e])
+        .map(|e| (0..p).map(|a| coords.r[a][e] as i64).collect())
         .collect();
     let mut rank = 0;
     for col in 0..p {
@@ -203,11 +313,7 @@ pub fn singular_window(coords: &TreeCoords, w: &[Interval]) -> Option<Vec<usize>
         }
         rank += 1;
     }
-    (rank < p).then(|| {
-        (0..p)
-            .filter(|&a| w[coords.tree[a]].sup() <= 0.0)
-            .collect()
-    })
+    rank < p
 }
 
 fn gcd(a: i64, b: i64) -> i64 {
@@ -222,4 +328,3 @@ fn gcd(a: i64, b: i64) -> i64 {
 pub fn integer_matrix(a: &[Vec<i32>]) -> IMatrix {
     IMatrix::from_fn(a.len(), a.len(), |i, j| point(a[i][j] as f64))
 }
-
