@@ -211,9 +211,9 @@ impl BigDec {
         }
     }
     fn to_u64(&self) -> Option<u64> {
-        self.0.iter().try_fold(0u64, |acc, &d| {
-            acc.checked_mul(10)?.checked_add(d as u64)
-        })
+        self.0
+            .iter()
+            .try_fold(0u64, |acc, &d| acc.checked_mul(10)?.checked_add(d as u64))
     }
 }
 
@@ -255,7 +255,9 @@ mod tests {
 
     #[test]
     fn exact_decimals_are_points() {
-        for s in ["0", "1", "-2.5", "0.125", "6.0", "1e3", "125e-3", "0.5e1", "-0.0"] {
+        for s in [
+            "0", "1", "-2.5", "0.125", "6.0", "1e3", "125e-3", "0.5e1", "-0.0",
+        ] {
             let d = parse_decimal(s).unwrap();
             assert!(d.enclosure.is_singleton(), "{s}");
             assert_eq!(d.enclosure.inf(), s.parse::<f64>().unwrap(), "{s}");
@@ -283,7 +285,18 @@ mod tests {
 
     #[test]
     fn refuses_non_numbers() {
-        for s in ["", "nan", "NaN", "inf", "-infinity", "1.2.3", "0x10", "1e", "abc", "."] {
+        for s in [
+            "",
+            "nan",
+            "NaN",
+            "inf",
+            "-infinity",
+            "1.2.3",
+            "0x10",
+            "1e",
+            "abc",
+            ".",
+        ] {
             assert!(parse_decimal(s).is_err(), "{s}");
         }
         assert_eq!(parse_decimal("1e400"), Err(DecimalError::NotFinite));
