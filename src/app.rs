@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::bounds::choice::{default_tree, default_windows};
+use crate::bounds::transition::{transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
 use crate::certificate::writer::build_certificate;
 use crate::certificate::{check_certificate, Certificate};
@@ -38,6 +39,7 @@ pub struct CertifyArgs {
 pub struct Certified {
     pub network: Network,
     pub analysis: PaperAnalysis,
+    pub transitions: TransitionRates,
     pub certificate: Certificate,
     pub tree_source: &'static str,
     pub window_source: &'static str,
@@ -91,10 +93,12 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
-    let certificate = build_certificate(&net, &analysis, &out);
+    let transitions = transition_rates(&net, &cum, analysis.window);
+    let certificate = build_certificate(&net, &analysis, &transitions, &out);
     Ok(Certified {
         network: net,
         analysis,
+        transitions,
         certificate,
         tree_source,
         window_source,

@@ -5,6 +5,7 @@
 pub mod choice;
 pub mod paper;
 pub mod pe;
+pub mod transition;
 
 pub use paper::{paper_analysis, PaperAnalysis, PaperRate};
 pub use pe::{pe_bounds, MuBound, PeBounds};

@@ -12,12 +12,16 @@ use sha2::{Digest, Sha256};
 
 use crate::model::{self, InputError, Network, TreeCoords};
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
+use crate::rigor::matrix::IMatrix;
 use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
     silent_window, WindowProblem,
 };
-use crate::rigor::rates::{paper_constant, paper_q, paper_rate};
-use crate::rigor::scalar::iv;
+use crate::rigor::rates::{contraction_rate, paper_constant, paper_q, paper_rate};
+use crate::rigor::scalar::{iv, point};
+use crate::rigor::transition::{
+    euclidean_metric, on_disagreement, prove_sandwich, prove_step, window_transition, Grid,
+};
 use crate::rigor::window::CumulativeIntegrals;
 
 use super::format::{Bound, Certificate, RateClaim, SCHEMA};
@@ -305,7 +309,83 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         };
         push_rate(&mut c, name, claim, refusal);
     }
+
+    // Transition-based rates: one set of grid transitions, re-enclosed from the inputs.
+    let contraction_claims = [
+        ("rates.contraction", &cert.rates.contraction),
+        ("rates.periodic", &cert.rates.periodic),
+    ];
+    if contraction_claims.iter().any(|(_, x)| x.is_some()) {
+        // Periodic signals: the monodromy over one period; otherwise the certify window.
+        let w = cum.period.unwrap_or(window);
+        let grid = Grid::new(&cum, w);
+        let a: Vec<_> = grid
+            .starts
+            .iter()
+            .map(|&g| on_disagreement(&window_transition(&net.graph, &cum, gain, g, w)))
+            .collect();
+        let g0 = euclidean_metric(net.graph.n());
+        for (name, claim) in contraction_claims {
+            let Some(claim) = claim else { continue };
+            let refusal = contraction_refusal(name, claim, &a, &g0, w, net.signals.periodic);
+            push_rate(&mut c, name, claim, refusal);
+        }
+    }
     Ok(report(c))
+}
+
+/// Re-proves a contraction claim from its witness: `AᵀPA ≺ ρ²P` for every grid window,
+/// `c₁G₀ ≺ P ≺ c₂G₀`, then `r = −ln ρ/T`, `C = √(c₂/c₁)/ρ²`.
+fn contraction_refusal(
+    name: &str,
+    claim: &RateClaim,
+    a: &[IMatrix],
+    g0: &IMatrix,
+    window: Interval,
+    periodic: bool,
+) -> Option<String> {
+    let Some(w) = &claim.witness else {
+        return Some("no witness (ρ, P) given".into());
+    };
+    if name == "rates.periodic" && !periodic {
+        return Some("a periodic rate needs periodic signals".into());
+    }
+    if a.is_empty() || w.windows != a.len() {
+        return Some(format!(
+            "the witness covers {} grid windows, the signals have {}",
+            w.windows,
+            a.len()
+        ));
+    }
+    if !(w.rho > 0.0 && w.rho < 1.0 && w.c1 > 0.0 && w.c2 >= w.c1) {
+        return Some("witness needs 0 < ρ < 1 and 0 < c₁ ≤ c₂".into());
+    }
+    let p = match &w.metric {
+        None => {
+            if w.c1 > 1.0 || w.c2 < 1.0 {
+                return Some("P = G₀ needs c₁ ≤ 1 ≤ c₂".into());
+            }
+            g0.clone()
+        }
+        Some(rows) => {
+            let n = g0.rows();
+            if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+                return Some(format!("metric P must be {n}×{n}"));
+            }
+            let p = IMatrix::from_fn(n, n, |i, j| point(rows[i][j]));
+            if !prove_sandwich(&p, g0, w.c1, w.c2) {
+                return Some("c₁G₀ ≺ P ≺ c₂G₀ is not proved".into());
+            }
+            p
+        }
+    };
+    if let Some(j) = a.iter().position(|aj| !prove_step(aj, &p, w.rho)) {
+        return Some(format!(
+            "ρ²P − AᵀPA is not provably positive definite for grid window {j}"
+        ));
+    }
+    let (rate, constant) = contraction_rate(w.rho, w.c1, w.c2, window);
+    rate_refusal(claim, rate, constant)
 }
 
 fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, refusal: Option<String>) {

@@ -89,6 +89,41 @@ pub struct RateClaim {
     pub constant: Bound,
     /// The guaranteed inequality in words (norm, constant, times).
     pub statement: String,
+    /// Witnesses the checker uses to re-prove the claim (transition-based rates).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub witness: Option<ContractionWitness>,
+}
+
+/// Witness of a contraction claim `Aᵀ P A ⪯ ρ² P` on `1⊥` for every grid window, with
+/// `c₁ G₀ ⪯ P ⪯ c₂ G₀` (coordinates `z` of `1⊥`: `δ = [I; −1ᵀ] z`, `G₀ = I + 11ᵀ`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContractionWitness {
+    pub rho: f64,
+    /// `P` row by row; absent means `P = G₀` (the Euclidean norm, `c₁ = c₂ = 1`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metric: Option<Vec<Vec<f64>>>,
+    pub c1: f64,
+    pub c2: f64,
+    /// Number of grid windows the claim covers (`1` for the monodromy of a periodic signal).
+    pub windows: usize,
+}
+
+/// A quantity computed in floating point and *not* proved: labelled as such.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Estimate {
+    pub estimate: f64,
+    pub note: String,
+}
+
+/// The yardsticks every rate is compared against.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// The Floquet rate `−ln ρ(M_τ|₁⊥)/τ`: no uniform rate exceeds it (periodic signals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floquet: Option<Estimate>,
 }
 
 /// All rate claims. Absent entries are not claimed.
@@ -98,6 +133,18 @@ pub struct RateClaims {
     /// The paper's boxed formula.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<RateClaim>,
+    /// Euclidean contraction of the disagreement over grid windows (`P = I`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contraction: Option<RateClaim>,
+    /// Periodic signals: contraction of the monodromy in a metric `P` (near the Floquet rate).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<RateClaim>,
+}
+
+impl Limits {
+    pub fn is_empty(&self) -> bool {
+        self.floquet.is_none()
+    }
 }
 
 /// A certificate.
@@ -114,6 +161,8 @@ pub struct Certificate {
     pub lambda: LambdaClaims,
     pub pe: PeClaims,
     pub rates: RateClaims,
+    #[serde(default, skip_serializing_if = "Limits::is_empty")]
+    pub limit: Limits,
     /// Plain-language remarks (e.g. why no rate is claimed). Not claims.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,

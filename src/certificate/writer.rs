@@ -2,16 +2,22 @@
 
 use std::path::{Component, Path, PathBuf};
 
+use crate::bounds::transition::{ContractionRate, TransitionRates};
 use crate::bounds::PaperAnalysis;
 use crate::model::Network;
 
 use super::format::{
-    Assumptions, Bound, Certificate, InputRef, LambdaClaims, PeClaims, RateClaim, RateClaims,
-    WitnessedBound, SCHEMA,
+    Assumptions, Bound, Certificate, ContractionWitness, Estimate, InputRef, LambdaClaims, Limits,
+    PeClaims, RateClaim, RateClaims, WitnessedBound, SCHEMA,
 };
 
 /// What a certificate states for the analysis of `net`, to be written at `out`.
-pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) -> Certificate {
+pub fn build_certificate(
+    net: &Network,
+    analysis: &PaperAnalysis,
+    extra: &TransitionRates,
+    out: &Path,
+) -> Certificate {
     let base = out.parent().unwrap_or(Path::new("."));
     let net_dir = net.path.parent().unwrap_or(Path::new("."));
     let roles = ["network", "signals"];
@@ -74,6 +80,49 @@ pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) ->
              r = rates.paper.lower, C = rates.paper.constant.upper, x_T = D_Tᵀx the tree-edge \
              states (the paper's Theorem, boxed formula with k² in K_δ)"
         ),
+        witness: None,
+    });
+    let times = if net.signals.periodic {
+        "all real t₀ ≤ t"
+    } else {
+        "all t_0 ≤ t₀ ≤ t ≤ t_N"
+    };
+    let contraction_claim = |name: &str, c: &ContractionRate, windows: usize| RateClaim {
+        lower: c.rate.inf(),
+        upper: c.rate.sup(),
+        constant: b(c.constant),
+        statement: format!(
+            "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {times}, with r = rates.{name}.lower, \
+             C = rates.{name}.constant.upper, δ = x − mean(x)·1 the disagreement (every grid \
+             window [t_0 + jT, t_0 + (j+1)T] contracts δ by ρ in the norm of P; δ never grows \
+             in between)"
+        ),
+        witness: Some(ContractionWitness {
+            rho: c.rho,
+            metric: c.metric.as_ref().map(|p| {
+                (0..p.nrows())
+                    .map(|i| p.row(i).iter().copied().collect())
+                    .collect()
+            }),
+            c1: c.c1,
+            c2: c.c2,
+            windows,
+        }),
+    };
+    let windows = extra.windows;
+    let contraction = extra
+        .contraction
+        .as_ref()
+        .map(|c| contraction_claim("contraction", c, windows));
+    let periodic = extra
+        .periodic
+        .as_ref()
+        .map(|c| contraction_claim("periodic", c, 1));
+    let floquet = extra.floquet.map(|f| Estimate {
+        estimate: f,
+        note: "floating-point estimate, not a bound: −ln ρ(M_τ restricted to 1⊥)/τ; no valid \
+               uniform rate exceeds the true value"
+            .to_string(),
     });
     Certificate {
         schema: SCHEMA.to_string(),
@@ -105,7 +154,12 @@ pub fn build_certificate(net: &Network, analysis: &PaperAnalysis, out: &Path) ->
                 start: pe.mu2.start,
             },
         },
-        rates: RateClaims { paper },
+        rates: RateClaims {
+            paper,
+            contraction,
+            periodic,
+        },
+        limit: Limits { floquet },
         notes,
     }
 }

@@ -112,5 +112,54 @@ pub fn certify_text(c: &Certified) -> String {
             let _ = writeln!(o, "paper     no rate: {note}");
         }
     }
+    let t = &c.transitions;
+    let floquet = t.floquet;
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "{:<13} {:>16} {:>16} {:>12}",
+        "rate", "proved ≥", "constant ≤", "÷ Floquet"
+    );
+    let mut row = |name: &str, r: Option<(f64, f64)>| {
+        let ratio = |x: f64| floquet.map_or("-".to_string(), |f| format!("{:.3e}", x / f));
+        let _ = match r {
+            Some((rate, constant)) => writeln!(
+                o,
+                "{name:<13} {:>16} {:>16} {:>12}",
+                sig_down(rate),
+                sig_up(constant),
+                ratio(rate)
+            ),
+            None => writeln!(o, "{name:<13} {:>16}", "not proved"),
+        };
+    };
+    row(
+        "paper",
+        a.rate.as_ref().map(|r| (r.rate.inf(), r.constant.sup())),
+    );
+    row(
+        "contraction",
+        t.contraction
+            .as_ref()
+            .map(|r| (r.rate.inf(), r.constant.sup())),
+    );
+    if c.network.signals.periodic {
+        row(
+            "periodic",
+            t.periodic
+                .as_ref()
+                .map(|r| (r.rate.inf(), r.constant.sup())),
+        );
+    }
+    if let Some(f) = floquet {
+        let _ = writeln!(
+            o,
+            "{:<13} {:>16} {:>16} {:>12}",
+            "floquet",
+            format!("≈ {}", sig_down(f)),
+            "(estimate)",
+            "1"
+        );
+    }
     o
 }

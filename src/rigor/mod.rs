@@ -12,6 +12,7 @@ pub mod matrix;
 pub mod pe;
 pub mod rates;
 pub mod scalar;
+pub mod transition;
 pub mod window;
 
 pub use inari::Interval;

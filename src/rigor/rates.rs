@@ -2,7 +2,7 @@
 
 use inari::Interval;
 
-use super::log::ln_inv_one_minus;
+use super::log::{ln, ln_inv_one_minus};
 use super::scalar::{iv, point, sqrt_int};
 
 /// The paper's contraction factor per window (its boxed formula, with `k²` in `K_δ` as its
@@ -38,4 +38,13 @@ pub fn paper_rate(q: Interval, window: Interval) -> Interval {
 /// The paper's envelope constant `√(λ_max / (λ_min (1 − q)))` (enclosed).
 pub fn paper_constant(lambda_min: Interval, lambda_max: Interval, q: Interval) -> Interval {
     (lambda_max / (lambda_min * (point(1.0) - q))).sqrt()
+}
+
+/// A contraction `ρ` per window `T` in a metric with `c₁G₀ ⪯ P ⪯ c₂G₀`:
+/// rate `r = −ln ρ / T` and constant `C = √(c₂/c₁) / ρ²` (enclosed). The constant covers the
+/// wait until the next grid point and the partial window at the end (`δ` never grows).
+pub fn contraction_rate(rho: f64, c1: f64, c2: f64, window: Interval) -> (Interval, Interval) {
+    let r = -ln(point(rho)) / window;
+    let c = (point(c2) / point(c1)).sqrt() / point(rho).sqr();
+    (r, c)
 }

@@ -1,0 +1,227 @@
+//! Rates from window transitions: Euclidean contraction on a grid (`P = I`), the periodic
+//! rate with a Stein-equation metric, and the Floquet limit (an estimate).
+//!
+//! Floats propose `ρ`, `P`, `c₁`, `c₂`; [`crate::rigor::transition`] proves them.
+
+use inari::Interval;
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use crate::model::Network;
+use crate::rigor::matrix::IMatrix;
+use crate::rigor::rates::contraction_rate;
+use crate::rigor::transition::{
+    euclidean_metric, on_disagreement, prove_sandwich, prove_step, window_transition, Grid,
+};
+use crate::rigor::window::CumulativeIntegrals;
+
+/// A proved contraction `‖A_j z‖_P ≤ ρ ‖z‖_P` for every grid window, with `c₁G₀ ⪯ P ⪯ c₂G₀`.
+#[derive(Clone, Debug)]
+pub struct ContractionRate {
+    pub rho: f64,
+    /// `P` in the coordinates `z` of `1⊥` (`None`: `P = G₀`, the Euclidean norm).
+    pub metric: Option<DMatrix<f64>>,
+    pub c1: f64,
+    pub c2: f64,
+    pub window: Interval,
+    /// `r = −ln ρ / T` (enclosed).
+    pub rate: Interval,
+    /// `C = √(c₂/c₁) / ρ²` (enclosed).
+    pub constant: Interval,
+}
+
+/// All transition-based results for one network and window.
+#[derive(Clone, Debug, Default)]
+pub struct TransitionRates {
+    /// Grid windows covered.
+    pub windows: usize,
+    pub contraction: Option<ContractionRate>,
+    pub periodic: Option<ContractionRate>,
+    /// Floquet rate estimate (periodic signals).
+    pub floquet: Option<f64>,
+}
+
+/// Fraction of the Floquet rate given up for a well-conditioned metric (0.5 %).
+pub const PERIODIC_ETA: f64 = 5e-3;
+
+/// Computes and proves the transition-based rates. For periodic signals the grid window is
+/// the period (the monodromy); otherwise the certify window on the grid `t_0 + jT`.
+pub fn transition_rates(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    window: Interval,
+) -> TransitionRates {
+    let w = cum.period.unwrap_or(window);
+    let (grid, a) = grid_transitions(net, cum, w);
+    if a.is_empty() {
+        return TransitionRates::default();
+    }
+    let contraction = euclidean_contraction(&a, w);
+    let (periodic, floquet) = match cum.period {
+        Some(tau) => (
+            periodic_rate(&a[0], tau, PERIODIC_ETA),
+            Some(floquet_estimate(&a[0], tau)),
+        ),
+        None => (None, None),
+    };
+    TransitionRates {
+        windows: grid.starts.len(),
+        contraction,
+        periodic,
+        floquet,
+    }
+}
+
+/// The window transitions on the grid, on `1⊥`.
+pub fn grid_transitions(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    window: Interval,
+) -> (Grid, Vec<IMatrix>) {
+    let grid = Grid::new(cum, window);
+    let a = grid
+        .starts
+        .iter()
+        .map(|&g| {
+            on_disagreement(&window_transition(
+                &net.graph,
+                cum,
+                net.gain.enclosure,
+                g,
+                window,
+            ))
+        })
+        .collect();
+    (grid, a)
+}
+
+/// Euclidean contraction (`P = I`) over the grid windows, proved.
+pub fn euclidean_contraction(a: &[IMatrix], window: Interval) -> Option<ContractionRate> {
+    let n1 = a.first()?.rows();
+    let g0 = euclidean_metric(n1 + 1);
+    let g0f = g0.mid();
+    let est = a
+        .iter()
+        .map(|aj| generalized_max(&(aj.mid().transpose() * &g0f * aj.mid()), &g0f).sqrt())
+        .fold(0.0, f64::max);
+    let rho = prove_rho(est, |rho| a.iter().all(|aj| prove_step(aj, &g0, rho)))?;
+    let (rate, constant) = contraction_rate(rho, 1.0, 1.0, window);
+    Some(ContractionRate {
+        rho,
+        metric: None,
+        c1: 1.0,
+        c2: 1.0,
+        window,
+        rate,
+        constant,
+    })
+}
+
+/// The Floquet rate `−ln ρ(M_τ|₁⊥)/τ` in floating point (an estimate, not a bound), from the
+/// monodromy on `1⊥` (see [`on_disagreement`]).
+pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
+    let m = a.mid();
+    let rho = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    -rho.ln() / period.mid()
+}
+
+/// Periodic rate: a metric `P` from the Stein equation `AᵀPA − ρ′²P = −G₀` for the monodromy
+/// on `1⊥`, with `ρ′ = ρ(A)^{1−η}` so the rate is within a fraction `η` of the Floquet rate;
+/// `AᵀPA ⪯ ρ²P` and `c₁G₀ ⪯ P ⪯ c₂G₀` are then proved.
+pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<ContractionRate> {
+    let am = a.mid();
+    let n1 = am.nrows();
+    let spectral = am
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    if !(spectral > 0.0 && spectral < 1.0) {
+        return None;
+    }
+    let g0 = euclidean_metric(n1 + 1);
+    let g0f = g0.mid();
+    let rho_target = spectral.powf(1.0 - eta);
+    let p = stein(&(am.clone() / rho_target), &g0f)?;
+    // Normalise so that c₁ ≈ 1.
+    let lo = generalized_min(&p, &g0f);
+    if !(lo > 0.0) {
+        return None;
+    }
+    let p = p / lo;
+    let c2 = generalized_max(&p, &g0f);
+    let pi = IMatrix::from_f64(&p);
+    let (c1, c2) = (1.0 - 1e-6, c2 * (1.0 + 1e-6));
+    if !prove_sandwich(&pi, &g0, c1, c2) {
+        return None;
+    }
+    let est = generalized_max(&(am.transpose() * &p * &am), &p).sqrt();
+    let rho = prove_rho(est, |rho| prove_step(a, &pi, rho))?;
+    let (rate, constant) = contraction_rate(rho, c1, c2, period);
+    Some(ContractionRate {
+        rho,
+        metric: Some(p),
+        c1,
+        c2,
+        window: period,
+        rate,
+        constant,
+    })
+}
+
+/// Smallest proved `ρ` among `est·(1 + 4^j·10⁻¹²)`; `None` when even `ρ ≥ 1` fails.
+fn prove_rho(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
+    let mut f = 1e-12;
+    for _ in 0..20 {
+        let rho = est * (1.0 + f);
+        if rho >= 1.0 {
+            return None;
+        }
+        if rho > 0.0 && proves(rho) {
+            return Some(rho);
+        }
+        f *= 4.0;
+    }
+    None
+}
+
+/// Solves `BᵀPB − P = −G` by Smith's doubling (`ρ(B) < 1`): `P = Σ_k (Bᵀ)^k G B^k`.
+fn stein(b: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let mut p = g.clone();
+    let mut bk = b.clone();
+    for _ in 0..60 {
+        let next = &p + bk.transpose() * &p * &bk;
+        bk = &bk * &bk;
+        let done = (&next - &p).norm() <= 1e-16 * next.norm();
+        p = next;
+        if done {
+            let p = (&p + p.transpose()) * 0.5;
+            return p.iter().all(|x| x.is_finite()).then_some(p);
+        }
+    }
+    None
+}
+
+/// Largest / smallest generalised eigenvalue of the pair `(X, G)`, `G ≻ 0` (floats).
+fn generalized_eigs(x: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
+    let l = g.clone().cholesky().expect("G₀ is positive definite").l();
+    let li = l.try_inverse().expect("invertible");
+    let s = &li * x * li.transpose();
+    let s = (&s + s.transpose()) * 0.5;
+    SymmetricEigen::new(s).eigenvalues.iter().copied().collect()
+}
+
+fn generalized_max(x: &DMatrix<f64>, g: &DMatrix<f64>) -> f64 {
+    generalized_eigs(x, g)
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn generalized_min(x: &DMatrix<f64>, g: &DMatrix<f64>) -> f64 {
+    generalized_eigs(x, g)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
+}

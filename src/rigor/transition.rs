@@ -1,0 +1,128 @@
+//! Window transition matrices of the held dynamics `ẋ = −k L(t) x`, enclosed, and the
+//! contraction proofs built on them.
+//!
+//! On segment `i` the Laplacian is `L_i = D diag(w_i) Dᵀ`; the transition over a time `s` in
+//! that segment is `exp(−k s L_i)` ([`expm_neg_laplacian`]). A window's transition is the
+//! ordered product over the segments it overlaps, each for the length of the overlap.
+//!
+//! The disagreement `δ = x − mean(x)·1` lives in `1⊥`; we use the exact integer basis
+//! `Q = [I_{n−1}; −1ᵀ]` of `1⊥` (`δ = Q z`, `z` = first `n − 1` entries of `δ`). A transition
+//! `Φ` (which fixes `1` and `1⊥`) acts on `z` as `A = [I 0] Φ Q`, i.e. `A_ab = Φ_ab − Φ_a,n−1`,
+//! and `‖δ‖₂² = zᵀ G₀ z` with `G₀ = QᵀQ = I + 11ᵀ` (exact).
+
+use inari::Interval;
+
+use crate::model::Graph;
+
+use super::cholesky::prove_positive_definite;
+use super::expm::{expm_neg_laplacian, product};
+use super::matrix::IMatrix;
+use super::scalar::{iv, point};
+use super::window::CumulativeIntegrals;
+
+/// The node-coordinate Laplacian `D diag(w) Dᵀ` (enclosed).
+pub fn laplacian(graph: &Graph, w: &[Interval]) -> IMatrix {
+    let n = graph.n();
+    let mut l = IMatrix::zeros(n, n);
+    for (e, ed) in graph.edges.iter().enumerate() {
+        let (h, t) = (ed.head, ed.tail);
+        l[(h, h)] = l[(h, h)] + w[e];
+        l[(t, t)] = l[(t, t)] + w[e];
+        l[(h, t)] = l[(h, t)] - w[e];
+        l[(t, h)] = l[(t, h)] - w[e];
+    }
+    l
+}
+
+/// Grid windows `[g_j, g_j + T]`, `g_j = t_0 + jT`: for periodic signals the single window of
+/// one period (`T = τ`, the monodromy), otherwise every full window inside `[t_0, t_N]`.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    pub window: Interval,
+    pub starts: Vec<Interval>,
+}
+
+impl Grid {
+    pub fn new(cum: &CumulativeIntegrals, window: Interval) -> Grid {
+        let t0 = cum.times[0];
+        let tn = cum.times[cum.times.len() - 1];
+        let mut starts = vec![t0];
+        if cum.period.is_none() {
+            let mut j = 1.0;
+            loop {
+                let g = t0 + point(j) * window;
+                if (g + window).sup() > tn.inf() {
+                    break;
+                }
+                starts.push(g);
+                j += 1.0;
+            }
+            // The first window itself must fit.
+            if (t0 + window).sup() > tn.inf() {
+                starts.clear();
+            }
+        }
+        Grid { window, starts }
+    }
+}
+
+/// Encloses the transition `Φ(g + T, g)` for every true window start in `g` (node coordinates).
+///
+/// Segment `i` contributes `exp(−k·s_i·L_i)` with `s_i = |[t_i, t_{i+1}] ∩ [g, g+T]|` enclosed
+/// as `max(0, min(t_{i+1}, g+T) − max(t_i, g))`; segments that surely do not overlap are
+/// skipped (their factor is `I`), which requires the overlap enclosure to be exactly `[0, 0]`.
+pub fn window_transition(
+    graph: &Graph,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    g: Interval,
+    window: Interval,
+) -> IMatrix {
+    let n = cum.segments();
+    let end = g + window;
+    let mut factors = Vec::new();
+    for i in 0..n {
+        let (a, b) = (cum.times[i], cum.times[i + 1]);
+        if b.sup() <= g.inf() || a.inf() >= end.sup() {
+            continue; // surely disjoint (overlap exactly 0)
+        }
+        let s = b.min(end) - a.max(g);
+        let s = iv(s.inf().max(0.0), s.sup().max(0.0));
+        if s.sup() == 0.0 {
+            continue;
+        }
+        factors.push(expm_neg_laplacian(
+            &laplacian(graph, &cum.weights[i]),
+            gain * s,
+        ));
+    }
+    if factors.is_empty() {
+        return IMatrix::identity(graph.n());
+    }
+    product(&factors)
+}
+
+/// `A = [I 0] Φ Q`: the action of `Φ` on the coordinates `z` of `1⊥` (enclosed).
+pub fn on_disagreement(phi: &IMatrix) -> IMatrix {
+    let n = phi.rows();
+    IMatrix::from_fn(n - 1, n - 1, |a, b| phi[(a, b)] - phi[(a, n - 1)])
+}
+
+/// `G₀ = I + 11ᵀ` ((n−1)×(n−1), exact): `‖δ‖₂² = zᵀG₀z`.
+pub fn euclidean_metric(n: usize) -> IMatrix {
+    IMatrix::from_fn(n - 1, n - 1, |a, b| point(if a == b { 2.0 } else { 1.0 }))
+}
+
+/// Proves `Aᵀ P A ≺ ρ² P` for every `A` in the enclosure, i.e. `‖A z‖_P < ρ ‖z‖_P`, by
+/// interval Cholesky of `ρ²P − AᵀPA`. `P` is taken as given (a point or interval matrix).
+pub fn prove_step(a: &IMatrix, p: &IMatrix, rho: f64) -> bool {
+    let rho2 = point(rho).sqr();
+    let m = p.scale(rho2).sub(&a.transpose().mul(&p.mul(a)));
+    prove_positive_definite(&m).is_ok()
+}
+
+/// Proves `c₁ G ≺ P ≺ c₂ G` (both by interval Cholesky).
+pub fn prove_sandwich(p: &IMatrix, g: &IMatrix, c1: f64, c2: f64) -> bool {
+    prove_positive_definite(&p.sub(&g.scale(point(c1)))).is_ok()
+        && prove_positive_definite(&g.scale(point(c2)).sub(p)).is_ok()
+}
