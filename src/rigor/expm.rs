@@ -29,7 +29,9 @@
 //! (computed in interval arithmetic, upper end taken). Every entry of a matrix is bounded in
 //! modulus by its `∞`-norm, so `exp(B) ∈ T_K(𝐁) + [−r, r]` entrywise. When every member `B`
 //! of interest is entrywise non-negative, so is the tail, and `[0, r]` suffices.
-//! With `K = 16` and `b ≤ 1/2`, `r < 2.2·10⁻²⁰`.
+//! `K` is the least degree `≤ 16` with `r ≤ 10⁻¹⁹` (always attained: at `b = 1/2`, `K = 16`
+//! gives `r < 2.3·10⁻²⁰`); a small `b` (short held segments) needs far fewer terms. The
+//! choice of `K` only affects width, never validity: `r` is the bound for the `K` used.
 //!
 //! *Squaring.* `exp(A) = exp(B)^{2^s}`. If `𝐄 ∋ exp(B)` then the interval product `𝐄·𝐄`
 //! contains `{X Y : X, Y ∈ 𝐄} ∋ exp(B)²`; `s` squarings give an enclosure of `exp(A)`.
@@ -39,9 +41,31 @@ use inari::Interval;
 use super::matrix::IMatrix;
 use super::scalar::{iv, point};
 
-/// Taylor degree `K`. With `‖B‖_∞ ≤ 1/2` the tail is below `2.2·10⁻²⁰`, far under one ulp of
-/// the entries that matter (the identity part is `1`).
+/// Largest Taylor degree `K`. With `‖B‖_∞ ≤ 1/2` the tail is then below `2.3·10⁻²⁰`, far under
+/// one ulp of the entries that matter (the identity part is `1`).
 pub const TAYLOR_DEGREE: usize = 16;
+
+/// Target for the tail bound `r`: the degree used is the least one reaching it.
+const TAIL_TARGET: f64 = 1e-19;
+
+/// The least degree `K ≤ TAYLOR_DEGREE` whose tail bound
+/// `r = b^{K+1}/(K+1)! · 1/(1 − b/(K+2))` (rounded up) is `≤ TAIL_TARGET`, with that `r`
+/// (`K = TAYLOR_DEGREE` and its `r` if none reaches it). Requires `0 ≤ b ≤ 1/2`.
+fn taylor_degree_and_tail(b: f64) -> (usize, f64) {
+    let bn = point(b);
+    // term = b^{K+1}/(K+1)!, enclosed, updated for K = 0, 1, 2, …
+    let mut term = bn;
+    let mut k = 0;
+    loop {
+        let q = bn / point((k + 2) as f64);
+        let r = (term / (point(1.0) - q)).sup();
+        if r <= TAIL_TARGET || k == TAYLOR_DEGREE {
+            return (k, r);
+        }
+        k += 1;
+        term = term * bn / point((k + 1) as f64);
+    }
+}
 
 /// Largest number of squarings accepted; beyond that (`‖A‖_∞ > 2^{999}`) the enclosure is
 /// the whole real line in every entry (true, and useless, as any finite answer would be).
@@ -97,25 +121,24 @@ fn scaled_taylor_squaring(a: &IMatrix, nonneg: bool) -> Option<IMatrix> {
     // b_norm ≥ ‖A‖/2^s ≥ ‖B‖ for every member; ≤ 1/2 up to rounding of an exact division.
     let b_norm = (point(norm) / pi).sup();
 
-    // Horner: P_K = I, P_{j−1} = I + (B P_j)/j.
-    let id = IMatrix::identity(n);
-    let mut t = id.clone();
-    for j in (1..=TAYLOR_DEGREE).rev() {
-        t = id.add(&div_scalar(&b.mul(&t), point(j as f64)));
-    }
+    // Tail bound r = b^{K+1}/(K+1)! / (1 − b/(K+2)), rounded up, for the degree K used.
+    let (degree, r) = taylor_degree_and_tail(b_norm);
 
-    // Tail bound r = b^{K+1}/(K+1)! / (1 − b/(K+2)), rounded up.
-    let bn = point(b_norm);
-    let mut num = point(1.0);
-    let mut fact = point(1.0);
-    for j in 1..=(TAYLOR_DEGREE + 1) {
-        num = num * bn;
-        fact = fact * point(j as f64);
-    }
-    let q = bn / point((TAYLOR_DEGREE + 2) as f64);
-    let r = (num / fact / (point(1.0) - q)).sup();
+    // Horner: P_K = I, P_{j−1} = I + (B P_j)/j; then the tail [−r, r] (or [0, r]) is added.
     let tail = if nonneg { iv(0.0, r) } else { iv(-r, r) };
-    let mut e = add_entrywise(&t, tail);
+    let mut e = IMatrix::identity(n);
+    for j in (1..=degree).rev() {
+        let mut next = b.mul(&e);
+        let jj = point(j as f64);
+        for i in 0..n {
+            for k in 0..n {
+                next[(i, k)] = next[(i, k)] / jj;
+            }
+            next[(i, i)] = next[(i, i)] + point(1.0);
+        }
+        e = next;
+    }
+    e = add_entrywise(&e, tail);
 
     for _ in 0..s {
         e = e.mul(&e);
@@ -126,7 +149,7 @@ fn scaled_taylor_squaring(a: &IMatrix, nonneg: bool) -> Option<IMatrix> {
 /// An enclosure of `{exp(A) : A ∈ a}` for a square interval matrix `a` (enclosed).
 ///
 /// Definition: `exp(A) = Σ_{j≥0} A^j/j!`. Method and proof: scaling by `2^{−s}` so that
-/// `‖A‖_∞/2^s ≤ 1/2`, interval Taylor polynomial of degree [`TAYLOR_DEGREE`] by Horner, the
+/// `‖A‖_∞/2^s ≤ 1/2`, interval Taylor polynomial of degree `K ≤` [`TAYLOR_DEGREE`] by Horner, the
 /// tail `‖Σ_{j>K} B^j/j!‖_∞ ≤ ‖B‖^{K+1}/(K+1)! · 1/(1 − ‖B‖/(K+2))` added as `[−r, r]` to every
 /// entry, then `s` interval squarings; see the module documentation for the full argument.
 ///
@@ -297,11 +320,45 @@ mod tests {
 
     #[test]
     fn tail_is_tiny_for_half_norm() {
-        // ‖B‖ = 1/2 exactly: r = 2^{-17}/17! / (1 − 1/36) < 2.2e-20.
+        // ‖B‖ = 1/2 exactly: r = 2^{-17}/17! / (1 − 1/36) ≈ 2.206e-20.
         let m = IMatrix::from_fn(1, 1, |_, _| point(0.5));
         let e = scaled_taylor_squaring(&m, false).unwrap();
         assert!(e[(0, 0)].contains(0.5f64.exp()));
         assert!(e[(0, 0)].wid() < 1e-15);
+    }
+
+    #[test]
+    fn degree_is_least_reaching_the_target_and_tail_bounds_the_series() {
+        let (k, r) = taylor_degree_and_tail(0.5);
+        assert_eq!(k, 16);
+        assert!(r < 2.3e-20, "{r}");
+        for b in [0.5, 0.25, 0.1, 0.04, 1e-3, 1e-9, 0.0] {
+            let (k, r) = taylor_degree_and_tail(b);
+            assert!(r <= TAIL_TARGET);
+            if k > 0 {
+                assert!(taylor_degree_and_tail_at(b, k - 1) > TAIL_TARGET);
+            }
+            // The tail Σ_{j>K} b^j/j!, summed in floats (a sanity check, not a proof).
+            let mut term = 1.0;
+            let mut tail = 0.0;
+            for j in 1..60 {
+                term *= b / j as f64;
+                if j > k {
+                    tail += term;
+                }
+            }
+            assert!(tail <= r, "b = {b}, K = {k}: tail {tail} > r = {r}");
+        }
+    }
+
+    /// The bound r for a given degree (test helper mirroring the loop).
+    fn taylor_degree_and_tail_at(b: f64, k: usize) -> f64 {
+        let bn = point(b);
+        let mut term = bn;
+        for j in 1..=k {
+            term = term * bn / point((j + 1) as f64);
+        }
+        (term / (point(1.0) - bn / point((k + 2) as f64))).sup()
     }
 
     #[test]
