@@ -1,0 +1,141 @@
+//! Tampering with the transition-based claims (rates.contraction, rates.periodic and their
+//! witnesses) must make the checker refuse them; tampering that keeps them true must not.
+
+use std::path::{Path, PathBuf};
+
+use pecert::certificate::check_certificate;
+use serde_json::Value;
+
+/// A temp copy of the fixture and its certificate with the same relative layout.
+fn layout(tag: &str) -> PathBuf {
+    let root = std::env::temp_dir().join(format!("pecert-tamper-tr-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(root.join("fixtures/paper-4-agents")).unwrap();
+    std::fs::create_dir_all(root.join("certificates")).unwrap();
+    for f in ["network.toml", "weights.csv"] {
+        std::fs::copy(
+            Path::new("fixtures/paper-4-agents").join(f),
+            root.join("fixtures/paper-4-agents").join(f),
+        )
+        .unwrap();
+    }
+    std::fs::copy(
+        "certificates/paper-4-agents.json",
+        root.join("certificates/paper-4-agents.json"),
+    )
+    .unwrap();
+    root
+}
+
+/// Applies `edit` to the certificate and returns the checker's verdict line for `claim`.
+fn verdict(tag: &str, claim: &str, edit: impl Fn(&mut Value)) -> Option<String> {
+    let root = layout(tag);
+    let path = root.join("certificates/paper-4-agents.json");
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let report = check_certificate(&path).expect("checkable");
+    let line = report
+        .results
+        .iter()
+        .find(|r| r.claim.starts_with(claim))
+        .unwrap_or_else(|| panic!("no line for {claim}"));
+    let _ = std::fs::remove_dir_all(&root);
+    line.refusal.clone()
+}
+
+fn scale(v: &mut Value, f: f64) {
+    *v = Value::from(v.as_f64().unwrap() * f);
+}
+
+#[test]
+fn untampered_transition_claims_hold() {
+    for claim in ["rates.contraction", "rates.periodic"] {
+        assert_eq!(verdict("ok", claim, |_| {}), None, "{claim}");
+    }
+}
+
+#[test]
+fn raised_rates_are_refused() {
+    for claim in ["contraction", "periodic"] {
+        let r = verdict(&format!("rate-{claim}"), &format!("rates.{claim}"), |v| {
+            scale(&mut v["rates"][claim]["lower"], 1.01)
+        });
+        assert!(r.unwrap().contains("rate proved only ≥"), "{claim}");
+    }
+}
+
+#[test]
+fn lowered_constants_are_refused() {
+    for claim in ["contraction", "periodic"] {
+        let r = verdict(&format!("const-{claim}"), &format!("rates.{claim}"), |v| {
+            scale(&mut v["rates"][claim]["constant"]["upper"], 0.99)
+        });
+        assert!(r.unwrap().contains("constant proved only"), "{claim}");
+    }
+}
+
+#[test]
+fn a_smaller_rho_is_refused() {
+    for claim in ["contraction", "periodic"] {
+        let r = verdict(&format!("rho-{claim}"), &format!("rates.{claim}"), |v| {
+            scale(&mut v["rates"][claim]["witness"]["rho"], 0.99)
+        });
+        assert!(
+            r.unwrap().contains("not provably positive definite"),
+            "{claim}"
+        );
+    }
+}
+
+#[test]
+fn a_tampered_metric_is_refused() {
+    // Shrinking one off-diagonal entry of P breaks symmetry: refused outright.
+    let r = verdict("metric-asym", "rates.periodic", |v| {
+        scale(&mut v["rates"]["periodic"]["witness"]["metric"][0][1], 0.5)
+    });
+    assert!(r.is_some());
+    // A metric scaled by 2 breaks c₂ (P ≺ c₂G₀ fails).
+    let r = verdict("metric-scale", "rates.periodic", |v| {
+        for row in v["rates"]["periodic"]["witness"]["metric"]
+            .as_array_mut()
+            .unwrap()
+        {
+            for x in row.as_array_mut().unwrap() {
+                scale(x, 2.0);
+            }
+        }
+    });
+    assert!(r.unwrap().contains("c₁G₀ ≺ P ≺ c₂G₀"));
+}
+
+#[test]
+fn sandwich_constants_are_checked() {
+    let r = verdict("c1", "rates.periodic", |v| {
+        scale(&mut v["rates"]["periodic"]["witness"]["c1"], 1.5)
+    });
+    assert!(r.is_some());
+    let r = verdict("c2", "rates.periodic", |v| {
+        scale(&mut v["rates"]["periodic"]["witness"]["c2"], 0.5)
+    });
+    assert!(r.is_some());
+    let r = verdict("windows", "rates.contraction", |v| {
+        v["rates"]["contraction"]["witness"]["windows"] = Value::from(2)
+    });
+    assert!(r.unwrap().contains("grid windows"));
+}
+
+#[test]
+fn tampering_that_keeps_the_claim_true_holds() {
+    // A lower rate, a larger constant, a larger ρ (still < 1) are all still proved.
+    for claim in ["contraction", "periodic"] {
+        assert_eq!(
+            verdict(&format!("weaker-{claim}"), &format!("rates.{claim}"), |v| {
+                scale(&mut v["rates"][claim]["lower"], 0.9);
+                scale(&mut v["rates"][claim]["constant"]["upper"], 1.1);
+            }),
+            None,
+            "{claim}"
+        );
+    }
+}
