@@ -132,9 +132,9 @@ fn scaled_taylor_squaring(a: &IMatrix, nonneg: bool) -> Option<IMatrix> {
         let jj = point(j as f64);
         for i in 0..n {
             for k in 0..n {
-                next[(i, k)] = next[(i, k)] / jj;
+                next[(i, k)] /= jj;
             }
-            next[(i, i)] = next[(i, i)] + point(1.0);
+            next[(i, i)] += point(1.0);
         }
         e = next;
     }
