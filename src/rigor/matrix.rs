@@ -144,13 +144,16 @@ impl IMatrix {
     }
 
     /// Upper bound on `‖A‖_∞ = max_i Σ_j |a_ij|` over the set (enclosed, rounded up).
+    /// `+∞` when an entry is unbounded.
     pub fn norm_inf_upper(&self) -> f64 {
         (0..self.rows)
             .map(|i| {
-                (0..self.cols)
-                    .fold(point(0.0), |s, j| s + point(self[(i, j)].mag()))
-                    .sup()
+                (0..self.cols).try_fold(point(0.0), |s, j| {
+                    let m = self[(i, j)].mag();
+                    m.is_finite().then(|| s + point(m))
+                })
             })
+            .map(|row| row.map_or(f64::INFINITY, |s| s.sup()))
             .fold(0.0, f64::max)
     }
 
