@@ -712,12 +712,10 @@ fn several_certificates_worst_outcome_wins() {
 // --- a hostile witness must not hang the checker -------------------------------------------
 
 /// A periodic certificate's witness start may be any real number, and `pecert check` must
-/// answer in bounded time. It does not yet: `CumulativeIntegrals::cum_at` brings a start into
-/// the first period by subtracting τ once per loop iteration, so `start = 1e9` takes seconds
-/// (and its widened enclosure refuses a true claim), and `start = 1e300` never terminates
-/// (`1e300 − τ == 1e300`). Run with `--ignored` once the reduction is done in one step.
+/// answer in bounded time. `CumulativeIntegrals::cum_at` once brought a start into the first
+/// period by subtracting τ per loop iteration (`start = 1e300` never terminated); it now
+/// reduces in one step and answers unbounded for starts beyond 2⁴⁰ periods.
 #[test]
-#[ignore = "library bug: cum_at reduces a periodic start one period per iteration; start = 1e300 hangs check"]
 fn huge_witness_start_is_answered_promptly() {
     let root = scratch("huge_start");
     let path = root.join(CERT);

@@ -148,17 +148,31 @@ pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal
 /// Rayleigh quotient of the midpoint's float eigenvector (enclosed).
 pub fn mu1_upper_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
     let m = pb.gramian(point(s));
-    let (_, vecs) = float_eigen(&m);
-    let v: Vec<f64> = vecs.column(0).iter().copied().collect();
-    rayleigh(&m, &v).sup()
+    match extreme_vector(&m, false) {
+        Some(v) => rayleigh(&m, &v).sup(),
+        None => f64::INFINITY,
+    }
+}
+
+/// Float eigenvector of the midpoint for `λ_min` (or `λ_max`); `None` when the enclosure is
+/// unbounded or the float solver gives non-finite numbers (then no Rayleigh bound is made).
+fn extreme_vector(m: &IMatrix, largest: bool) -> Option<Vec<f64>> {
+    if !m.max_width().is_finite() {
+        return None;
+    }
+    let (_, vecs) = float_eigen(m);
+    let col = if largest { vecs.ncols() - 1 } else { 0 };
+    let v: Vec<f64> = vecs.column(col).iter().copied().collect();
+    v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
 /// Lower bound on `μ₂ ≥ λ_max(M(s))` at the window start `s` (enclosed, Rayleigh).
 pub fn mu2_lower_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
     let m = pb.gramian(point(s));
-    let (_, vecs) = float_eigen(&m);
-    let v: Vec<f64> = vecs.column(vecs.ncols() - 1).iter().copied().collect();
-    rayleigh(&m, &v).inf().max(0.0)
+    match extreme_vector(&m, true) {
+        Some(v) => rayleigh(&m, &v).inf().max(0.0),
+        None => 0.0,
+    }
 }
 
 /// A window start at which `M(t₀)` is exactly singular (so `μ₁ = 0`).

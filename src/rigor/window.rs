@@ -80,14 +80,25 @@ impl CumulativeIntegrals {
         let mut x = x;
         let mut wraps = 0i64;
         if let Some(tau) = self.period {
-            // Shift X into [t_0, t_N] (nominally); each shift adds or removes one C_N.
-            while x.mid() >= tn {
-                x = x - tau;
-                wraps += 1;
+            // Shift X into [t_0, t_N] (nominally) in one step, X − k·τ, adding k·C_N. Starts so
+            // far away that k is not an exact small integer are answered with (−∞, ∞).
+            let k = ((x.mid() - t0) / (tn - t0)).floor();
+            if !(k.abs() <= (1u64 << 40) as f64) {
+                out.iter_mut()
+                    .take(self.edges)
+                    .for_each(|o| *o = Interval::ENTIRE);
+                return;
             }
-            while x.mid() < t0 {
-                x = x + tau;
-                wraps -= 1;
+            x = x - point(k) * tau;
+            wraps = k as i64;
+            for _ in 0..4 {
+                if x.mid() >= tn {
+                    x = x - tau;
+                    wraps += 1;
+                } else if x.mid() < t0 {
+                    x = x + tau;
+                    wraps -= 1;
+                }
             }
         }
         // Segment j with t_j ≤ mid(X) < t_{j+1} (nominally), clamped into range.
