@@ -93,7 +93,7 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
-    let transitions = transition_rates(&net, &cum, analysis.window);
+    let transitions = transition_rates(&net, &cum, &analysis);
     let certificate = build_certificate(&net, &analysis, &transitions, &out);
     Ok(Certified {
         network: net,

@@ -110,6 +110,7 @@ fn random_periodic_networks_rates_are_sound() {
         let floquet = -rho.ln() / tau;
         let rates = [
             c.analysis.rate.as_ref().map(|r| r.rate.inf()),
+            c.transitions.gramian.as_ref().map(|r| r.rate.inf()),
             c.transitions.contraction.as_ref().map(|r| r.rate.inf()),
             c.transitions.periodic.as_ref().map(|r| r.rate.inf()),
         ];
@@ -128,6 +129,27 @@ fn random_periodic_networks_rates_are_sound() {
             .flatten()
             .map(|r| (r.rate.inf(), r.constant.sup()))
             .collect();
+        // Envelopes on the tree-edge states x_T = D_Tᵀx (paper, gramian).
+        let tree_envelopes: Vec<(f64, f64)> = [
+            c.analysis
+                .rate
+                .as_ref()
+                .map(|r| (r.rate.inf(), r.constant.sup())),
+            c.transitions
+                .gramian
+                .as_ref()
+                .map(|r| (r.rate.inf(), r.constant.sup())),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let tree: Vec<(usize, usize)> = c.analysis.coords.tree.iter().map(|&e| edges[e]).collect();
+        let tree_norm = |x: &DVector<f64>| {
+            tree.iter()
+                .map(|&(a, b)| (x[a] - x[b]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
         for _ in 0..5 {
             let x0 = DVector::from_fn(n, |_, _| rng.gen_range(-1.0..1.0));
             let disagreement = |x: &DVector<f64>| {
@@ -135,6 +157,7 @@ fn random_periodic_networks_rates_are_sound() {
                 x.map(|v| v - mean).norm()
             };
             let d0 = disagreement(&x0);
+            let e0 = tree_norm(&x0);
             let mut x = x0.clone();
             for p in 1..=6 {
                 x = &m * x;
@@ -143,6 +166,12 @@ fn random_periodic_networks_rates_are_sound() {
                     assert!(
                         disagreement(&x) <= cst * (-r * t).exp() * d0 * (1.0 + 1e-9) + 1e-15,
                         "seed {seed}: envelope ({r}, {cst}) violated at t = {t}"
+                    );
+                }
+                for &(r, cst) in &tree_envelopes {
+                    assert!(
+                        tree_norm(&x) <= cst * (-r * t).exp() * e0 * (1.0 + 1e-9) + 1e-15,
+                        "seed {seed}: tree envelope ({r}, {cst}) violated at t = {t}"
                     );
                 }
             }

@@ -370,14 +370,23 @@ fn lambda_max_upper_lowered_is_refused() {
 
 #[test]
 fn lambda_widened_still_holds() {
-    // λ_min ≥ 0.5 and λ_max ≤ 4 are true; the rate and constant move outward accordingly.
+    // λ_min ≥ 0.5 and λ_max ≤ 4 are true; the rates built on λ (paper, gramian) and their
+    // constants move outward accordingly.
     let (_, r) = tampered("lambda_true", |v| {
         set(v, "/lambda/min/lower", json!(0.5));
         set(v, "/lambda/max/upper", json!(4.0));
-        scaled("/rates/paper/lower", 0.5)(v);
-        scaled("/rates/paper/upper", 1.5)(v);
-        scaled("/rates/paper/constant/lower", 0.5)(v);
-        scaled("/rates/paper/constant/upper", 1.5)(v);
+        for (ptr, f) in [
+            ("/rates/paper/lower", 0.5),
+            ("/rates/paper/upper", 1.5),
+            ("/rates/paper/constant/lower", 0.5),
+            ("/rates/paper/constant/upper", 1.5),
+            ("/rates/gramian/lower", 0.5),
+            ("/rates/gramian/upper", 1.5),
+            ("/rates/gramian/constant/lower", 0.5),
+            ("/rates/gramian/constant/upper", 1.5),
+        ] {
+            scaled(ptr, f)(v);
+        }
     });
     all_hold(&r);
 }

@@ -79,7 +79,10 @@ fn lowered_constants_are_refused() {
 fn a_smaller_rho_is_refused() {
     for claim in ["contraction", "periodic"] {
         let r = verdict(&format!("rho-{claim}"), &format!("rates.{claim}"), |v| {
-            scale(&mut v["rates"][claim]["witness"]["rho"], 0.99)
+            scale(
+                &mut v["rates"][claim]["witness"]["contraction"]["rho"],
+                0.99,
+            )
         });
         assert!(
             r.unwrap().contains("not provably positive definite"),
@@ -92,12 +95,15 @@ fn a_smaller_rho_is_refused() {
 fn a_tampered_metric_is_refused() {
     // Shrinking one off-diagonal entry of P breaks symmetry: refused outright.
     let r = verdict("metric-asym", "rates.periodic", |v| {
-        scale(&mut v["rates"]["periodic"]["witness"]["metric"][0][1], 0.5)
+        scale(
+            &mut v["rates"]["periodic"]["witness"]["contraction"]["metric"][0][1],
+            0.5,
+        )
     });
     assert!(r.is_some());
     // A metric scaled by 2 breaks c₂ (P ≺ c₂G₀ fails).
     let r = verdict("metric-scale", "rates.periodic", |v| {
-        for row in v["rates"]["periodic"]["witness"]["metric"]
+        for row in v["rates"]["periodic"]["witness"]["contraction"]["metric"]
             .as_array_mut()
             .unwrap()
         {
@@ -112,15 +118,21 @@ fn a_tampered_metric_is_refused() {
 #[test]
 fn sandwich_constants_are_checked() {
     let r = verdict("c1", "rates.periodic", |v| {
-        scale(&mut v["rates"]["periodic"]["witness"]["c1"], 1.5)
+        scale(
+            &mut v["rates"]["periodic"]["witness"]["contraction"]["c1"],
+            1.5,
+        )
     });
     assert!(r.is_some());
     let r = verdict("c2", "rates.periodic", |v| {
-        scale(&mut v["rates"]["periodic"]["witness"]["c2"], 0.5)
+        scale(
+            &mut v["rates"]["periodic"]["witness"]["contraction"]["c2"],
+            0.5,
+        )
     });
     assert!(r.is_some());
     let r = verdict("windows", "rates.contraction", |v| {
-        v["rates"]["contraction"]["witness"]["windows"] = Value::from(2)
+        v["rates"]["contraction"]["witness"]["contraction"]["windows"] = Value::from(2)
     });
     assert!(r.unwrap().contains("grid windows"));
 }
@@ -138,4 +150,37 @@ fn tampering_that_keeps_the_claim_true_holds() {
             "{claim}"
         );
     }
+}
+
+#[test]
+fn gramian_claim_and_witness_are_checked() {
+    assert_eq!(verdict("g-ok", "rates.gramian", |_| {}), None);
+    let r = verdict("g-rate", "rates.gramian", |v| {
+        scale(&mut v["rates"]["gramian"]["lower"], 1.01)
+    });
+    assert!(r.unwrap().contains("rate proved only ≥"));
+    let r = verdict("g-const", "rates.gramian", |v| {
+        scale(&mut v["rates"]["gramian"]["constant"]["upper"], 0.99)
+    });
+    assert!(r.unwrap().contains("constant proved only"));
+    let r = verdict("g-gamma", "rates.gramian", |v| {
+        scale(
+            &mut v["rates"]["gramian"]["witness"]["gramian"]["gamma"],
+            1.01,
+        )
+    });
+    assert!(r.unwrap().contains("not provably positive definite"));
+    // A smaller γ is still proved but then gives a smaller rate than claimed.
+    let r = verdict("g-gamma-low", "rates.gramian", |v| {
+        scale(
+            &mut v["rates"]["gramian"]["witness"]["gramian"]["gamma"],
+            0.99,
+        )
+    });
+    assert!(r.unwrap().contains("rate proved only ≥"));
+    // Swapping in a contraction witness is refused by kind.
+    let r = verdict("g-kind", "rates.gramian", |v| {
+        v["rates"]["gramian"]["witness"] = v["rates"]["contraction"]["witness"].clone()
+    });
+    assert!(r.unwrap().contains("no gramian witness"));
 }

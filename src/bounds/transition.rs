@@ -9,9 +9,13 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use crate::model::Network;
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::rates::contraction_rate;
+use crate::rigor::rates::gramian_rate as gramian_rate_formula;
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_sandwich, prove_step, window_transition, Grid,
+    euclidean_metric, on_disagreement, prove_gramian, prove_sandwich, prove_step, tree_incidence,
+    window_transition, Grid,
 };
+
+use super::PaperAnalysis;
 use crate::rigor::window::CumulativeIntegrals;
 
 /// A proved contraction `‖A_j z‖_P ≤ ρ ‖z‖_P` for every grid window, with `c₁G₀ ⪯ P ⪯ c₂G₀`.
@@ -29,11 +33,23 @@ pub struct ContractionRate {
     pub constant: Interval,
 }
 
+/// The paper's Lyapunov argument with the exact window gramian: `γ` proved for every grid
+/// window (see [`crate::rigor::transition::prove_gramian`]), `q = λ_min(Λ)·γ`.
+#[derive(Clone, Debug)]
+pub struct GramianRate {
+    pub gamma: f64,
+    pub q: Interval,
+    pub window: Interval,
+    pub rate: Interval,
+    pub constant: Interval,
+}
+
 /// All transition-based results for one network and window.
 #[derive(Clone, Debug, Default)]
 pub struct TransitionRates {
     /// Grid windows covered.
     pub windows: usize,
+    pub gramian: Option<GramianRate>,
     pub contraction: Option<ContractionRate>,
     pub periodic: Option<ContractionRate>,
     /// Floquet rate estimate (periodic signals).
@@ -48,13 +64,15 @@ pub const PERIODIC_ETA: f64 = 5e-3;
 pub fn transition_rates(
     net: &Network,
     cum: &CumulativeIntegrals,
-    window: Interval,
+    paper: &PaperAnalysis,
 ) -> TransitionRates {
-    let w = cum.period.unwrap_or(window);
-    let (grid, a) = grid_transitions(net, cum, w);
-    if a.is_empty() {
+    let w = cum.period.unwrap_or(paper.window);
+    let (grid, phi) = grid_transitions(net, cum, w);
+    if phi.is_empty() {
         return TransitionRates::default();
     }
+    let gramian = gramian_rate(net, paper, &phi, w);
+    let a: Vec<IMatrix> = phi.iter().map(on_disagreement).collect();
     let contraction = euclidean_contraction(&a, w);
     let (periodic, floquet) = match cum.period {
         Some(tau) => (
@@ -65,33 +83,71 @@ pub fn transition_rates(
     };
     TransitionRates {
         windows: grid.starts.len(),
+        gramian,
         contraction,
         periodic,
         floquet,
     }
 }
 
-/// The window transitions on the grid, on `1⊥`.
+/// The window transitions on the grid (node coordinates).
 pub fn grid_transitions(
     net: &Network,
     cum: &CumulativeIntegrals,
     window: Interval,
 ) -> (Grid, Vec<IMatrix>) {
     let grid = Grid::new(cum, window);
-    let a = grid
+    let phi = grid
         .starts
         .iter()
-        .map(|&g| {
-            on_disagreement(&window_transition(
-                &net.graph,
-                cum,
-                net.gain.enclosure,
-                g,
-                window,
-            ))
-        })
+        .map(|&g| window_transition(&net.graph, cum, net.gain.enclosure, g, window))
         .collect();
-    (grid, a)
+    (grid, phi)
+}
+
+/// The exact-gramian rate: the largest `γ` with `‖δ₀‖² − ‖Φ_jδ₀‖² ≥ γ‖x_T₀‖²` for every
+/// grid window (float generalised eigenvalue of `(L_e − BᵀB, L_e²)`, `B = Φ_j D_T`), proved.
+pub fn gramian_rate(
+    net: &Network,
+    paper: &PaperAnalysis,
+    phi: &[IMatrix],
+    window: Interval,
+) -> Option<GramianRate> {
+    let coords = &paper.coords;
+    let dt = tree_incidence(&net.graph, coords).mid();
+    let p = coords.p();
+    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
+    let le2 = &le * &le;
+    let est = phi
+        .iter()
+        .map(|f| {
+            let b = f.mid() * &dt;
+            generalized_min(&(&le - b.transpose() * &b), &le2)
+        })
+        .fold(f64::INFINITY, f64::min);
+    if !(est > 0.0) {
+        return None;
+    }
+    let mut delta = 1e-12;
+    let gamma = loop {
+        let g = est * (1.0 - delta);
+        if g > 0.0 && phi.iter().all(|f| prove_gramian(&net.graph, coords, f, g)) {
+            break g;
+        }
+        delta *= 4.0;
+        if delta >= 1.0 {
+            return None;
+        }
+    };
+    let (q, rate, constant) =
+        gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window);
+    (!rate.is_empty()).then_some(GramianRate {
+        gamma,
+        q,
+        window,
+        rate,
+        constant,
+    })
 }
 
 /// Euclidean contraction (`P = I`) over the grid windows, proved.

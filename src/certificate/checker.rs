@@ -17,14 +17,15 @@ use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
     silent_window, WindowProblem,
 };
-use crate::rigor::rates::{contraction_rate, paper_constant, paper_q, paper_rate};
+use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_sandwich, prove_step, window_transition, Grid,
+    euclidean_metric, on_disagreement, prove_gramian, prove_sandwich, prove_step,
+    window_transition, Grid,
 };
 use crate::rigor::window::CumulativeIntegrals;
 
-use super::format::{Bound, Certificate, RateClaim, SCHEMA};
+use super::format::{Bound, Certificate, RateClaim, Witness, SCHEMA};
 
 /// The verdict on one claim.
 #[derive(Clone, Debug, PartialEq)]
@@ -315,15 +316,26 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         ("rates.contraction", &cert.rates.contraction),
         ("rates.periodic", &cert.rates.periodic),
     ];
-    if contraction_claims.iter().any(|(_, x)| x.is_some()) {
+    let any_transition =
+        cert.rates.gramian.is_some() || contraction_claims.iter().any(|(_, x)| x.is_some());
+    if any_transition {
         // Periodic signals: the monodromy over one period; otherwise the certify window.
         let w = cum.period.unwrap_or(window);
         let grid = Grid::new(&cum, w);
-        let a: Vec<_> = grid
+        let phi: Vec<_> = grid
             .starts
             .iter()
-            .map(|&g| on_disagreement(&window_transition(&net.graph, &cum, gain, g, w)))
+            .map(|&g| window_transition(&net.graph, &cum, gain, g, w))
             .collect();
+        if let Some(claim) = &cert.rates.gramian {
+            let refusal = if !lambda_ok {
+                Some("depends on a refused lambda claim".to_string())
+            } else {
+                gramian_refusal(claim, &net, &coords, &phi, l, w)
+            };
+            push_rate(&mut c, "rates.gramian", claim, refusal);
+        }
+        let a: Vec<_> = phi.iter().map(on_disagreement).collect();
         let g0 = euclidean_metric(net.graph.n());
         for (name, claim) in contraction_claims {
             let Some(claim) = claim else { continue };
@@ -332,6 +344,46 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         }
     }
     Ok(report(c))
+}
+
+/// Re-proves the exact-gramian claim: `γ` for every grid window, then `q = λ_min(Λ)γ`,
+/// `r = ln(1/(1−q))/(2T)`, `C = √(λ_max/λ_min)/(1 − q)` from the proved `λ` enclosures.
+fn gramian_refusal(
+    claim: &RateClaim,
+    net: &Network,
+    coords: &TreeCoords,
+    phi: &[IMatrix],
+    l: &super::format::LambdaClaims,
+    window: Interval,
+) -> Option<String> {
+    let Some(Witness::Gramian(w)) = &claim.witness else {
+        return Some("no gramian witness (γ) given".into());
+    };
+    if phi.is_empty() || w.windows != phi.len() {
+        return Some(format!(
+            "the witness covers {} grid windows, the signals have {}",
+            w.windows,
+            phi.len()
+        ));
+    }
+    if !(w.gamma > 0.0 && w.gamma.is_finite()) {
+        return Some("witness needs γ > 0".into());
+    }
+    if let Some(j) = phi
+        .iter()
+        .position(|f| !prove_gramian(&net.graph, coords, f, w.gamma))
+    {
+        return Some(format!(
+            "L_e − (ΦD_T)ᵀ(ΦD_T) − γL_e² is not provably positive definite for grid window {j}"
+        ));
+    }
+    let (_, rate, constant) = gramian_rate(
+        w.gamma,
+        iv(l.min.lower, l.min.upper),
+        iv(l.max.lower, l.max.upper),
+        window,
+    );
+    rate_refusal(claim, rate, constant)
 }
 
 /// Re-proves a contraction claim from its witness: `AᵀPA ≺ ρ²P` for every grid window,
@@ -344,8 +396,8 @@ fn contraction_refusal(
     window: Interval,
     periodic: bool,
 ) -> Option<String> {
-    let Some(w) = &claim.witness else {
-        return Some("no witness (ρ, P) given".into());
+    let Some(Witness::Contraction(w)) = &claim.witness else {
+        return Some("no contraction witness (ρ, P) given".into());
     };
     if name == "rates.periodic" && !periodic {
         return Some("a periodic rate needs periodic signals".into());

@@ -91,7 +91,24 @@ pub struct RateClaim {
     pub statement: String,
     /// Witnesses the checker uses to re-prove the claim (transition-based rates).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub witness: Option<ContractionWitness>,
+    pub witness: Option<Witness>,
+}
+
+/// The witness of a rate claim, by kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Witness {
+    Contraction(ContractionWitness),
+    Gramian(GramianWitness),
+}
+
+/// Witness of the exact-gramian claim: `‖δ₀‖² − ‖Φ_jδ₀‖² ≥ γ‖x_T₀‖²` for every grid window.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GramianWitness {
+    pub gamma: f64,
+    /// Number of grid windows (`1` for the monodromy of a periodic signal).
+    pub windows: usize,
 }
 
 /// Witness of a contraction claim `Aᵀ P A ⪯ ρ² P` on `1⊥` for every grid window, with
@@ -133,6 +150,9 @@ pub struct RateClaims {
     /// The paper's boxed formula.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<RateClaim>,
+    /// The paper's Lyapunov argument with the exact window gramian (grid windows).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gramian: Option<RateClaim>,
     /// Euclidean contraction of the disagreement over grid windows (`P = I`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contraction: Option<RateClaim>,

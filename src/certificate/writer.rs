@@ -7,8 +7,8 @@ use crate::bounds::PaperAnalysis;
 use crate::model::Network;
 
 use super::format::{
-    Assumptions, Bound, Certificate, ContractionWitness, Estimate, InputRef, LambdaClaims, Limits,
-    PeClaims, RateClaim, RateClaims, WitnessedBound, SCHEMA,
+    Assumptions, Bound, Certificate, ContractionWitness, Estimate, GramianWitness, InputRef,
+    LambdaClaims, Limits, PeClaims, RateClaim, RateClaims, Witness, WitnessedBound, SCHEMA,
 };
 
 /// What a certificate states for the analysis of `net`, to be written at `out`.
@@ -97,7 +97,7 @@ pub fn build_certificate(
              window [t_0 + jT, t_0 + (j+1)T] contracts δ by ρ in the norm of P; δ never grows \
              in between)"
         ),
-        witness: Some(ContractionWitness {
+        witness: Some(Witness::Contraction(ContractionWitness {
             rho: c.rho,
             metric: c.metric.as_ref().map(|p| {
                 (0..p.nrows())
@@ -107,8 +107,23 @@ pub fn build_certificate(
             c1: c.c1,
             c2: c.c2,
             windows,
-        }),
+        })),
     };
+    let gramian = extra.gramian.as_ref().map(|g| RateClaim {
+        lower: g.rate.inf(),
+        upper: g.rate.sup(),
+        constant: b(g.constant),
+        statement: format!(
+            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, with r = rates.gramian.lower, \
+             C = rates.gramian.constant.upper, x_T = D_Tᵀx the tree-edge states: the paper's \
+             Lyapunov function V = yᵀΛ⁻¹y (= ‖δ‖²) decreases by the factor 1 − λ_min(Λ)·γ over \
+             every grid window, γ from the exact window gramian, and never grows in between"
+        ),
+        witness: Some(Witness::Gramian(GramianWitness {
+            gamma: g.gamma,
+            windows: extra.windows,
+        })),
+    });
     let windows = extra.windows;
     let contraction = extra
         .contraction
@@ -156,6 +171,7 @@ pub fn build_certificate(
         },
         rates: RateClaims {
             paper,
+            gramian,
             contraction,
             periodic,
         },

@@ -138,6 +138,10 @@ pub fn certify_text(c: &Certified) -> String {
         a.rate.as_ref().map(|r| (r.rate.inf(), r.constant.sup())),
     );
     row(
+        "gramian",
+        t.gramian.as_ref().map(|r| (r.rate.inf(), r.constant.sup())),
+    );
+    row(
         "contraction",
         t.contraction
             .as_ref()

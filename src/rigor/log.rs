@@ -90,6 +90,23 @@ pub fn ln_inv_one_minus(q: Interval) -> Interval {
     sum + iv(0.0, tail.sup())
 }
 
+/// Enclosure of `ln(1/(1 − q))` for `q ⊆ [0, 1)` (enclosed): the series of
+/// [`ln_inv_one_minus`] when `q ≤ 1/2`, otherwise `−ln(1 − q)` with [`ln`]. Refuses (returns
+/// the empty interval) when `q` may reach 1 or is negative.
+pub fn ln_inv_one_minus_any(q: Interval) -> Interval {
+    if !(q.inf() >= 0.0) || !(q.sup() < 1.0) {
+        return Interval::EMPTY;
+    }
+    if q.sup() <= 0.5 {
+        return ln_inv_one_minus(q);
+    }
+    let one_minus = point(1.0) - q;
+    if !(one_minus.inf() > 0.0) {
+        return Interval::EMPTY;
+    }
+    -ln(one_minus)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,7 @@
 
 use inari::Interval;
 
-use super::log::{ln, ln_inv_one_minus};
+use super::log::{ln, ln_inv_one_minus, ln_inv_one_minus_any};
 use super::scalar::{iv, point, sqrt_int};
 
 /// The paper's contraction factor per window (its boxed formula, with `k²` in `K_δ` as its
@@ -47,4 +47,22 @@ pub fn contraction_rate(rho: f64, c1: f64, c2: f64, window: Interval) -> (Interv
     let r = -ln(point(rho)) / window;
     let c = (point(c2) / point(c1)).sqrt() / point(rho).sqr();
     (r, c)
+}
+
+/// The exact-gramian rate: `q = λ_min(Λ)·γ` per grid window, where `γ` is proved by
+/// [`super::transition::prove_gramian`]; `V = ‖δ‖²` then shrinks by `1 − q` per window and
+/// never grows between, so `‖x_T(t)‖ ≤ C e^{−r(t−t₀)} ‖x_T(t₀)‖` with
+/// `r = ln(1/(1 − q))/(2T)` and `C = √(λ_max/λ_min)/(1 − q)` (the `1/(1 − q)` pays for the
+/// wait until the next grid point and the partial window at the end). Returns `(q, r, C)`,
+/// empty when `q` cannot be shown `< 1`.
+pub fn gramian_rate(
+    gamma: f64,
+    lambda_min: Interval,
+    lambda_max: Interval,
+    window: Interval,
+) -> (Interval, Interval, Interval) {
+    let q = (lambda_min * point(gamma)).intersection(iv(0.0, 1.0));
+    let r = ln_inv_one_minus_any(q) / (point(2.0) * window);
+    let c = (lambda_max / lambda_min).sqrt() / (point(1.0) - q);
+    (q, r, c)
 }

@@ -12,7 +12,7 @@
 
 use inari::Interval;
 
-use crate::model::Graph;
+use crate::model::{Graph, TreeCoords};
 
 use super::cholesky::prove_positive_definite;
 use super::expm::{expm_neg_laplacian, product};
@@ -125,4 +125,31 @@ pub fn prove_step(a: &IMatrix, p: &IMatrix, rho: f64) -> bool {
 pub fn prove_sandwich(p: &IMatrix, g: &IMatrix, c1: f64, c2: f64) -> bool {
     prove_positive_definite(&p.sub(&g.scale(point(c1)))).is_ok()
         && prove_positive_definite(&g.scale(point(c2)).sub(p)).is_ok()
+}
+
+/// `D_T` (n × p, exact): the incidence columns of the tree edges, in tree order.
+pub fn tree_incidence(graph: &Graph, coords: &TreeCoords) -> IMatrix {
+    IMatrix::from_fn(graph.n(), coords.p(), |v, a| {
+        let e = &graph.edges[coords.tree[a]];
+        point((v == e.head) as i32 as f64 - (v == e.tail) as i32 as f64)
+    })
+}
+
+/// The exact-gramian inequality for one window transition `Φ` (node coordinates):
+/// proves `‖δ₀‖² − ‖Φδ₀‖² ≥ γ ‖x_T₀‖²` for every initial state, by interval Cholesky of
+///
+/// `L_e − (Φ D_T)ᵀ(Φ D_T) − γ L_e²  ≻ 0`.
+///
+/// Why: the paper's Lyapunov function is `V = yᵀΛ⁻¹y = x_Tᵀ L_e⁻¹ x_T = ‖δ‖²` (with
+/// `δ = D_T L_e⁻¹ x_T`, since `D_T L_e⁻¹ D_Tᵀ` projects onto `1⊥`). Writing `x_T = L_e u`,
+/// `δ = D_T u`, the inequality becomes `uᵀ(L_e − (ΦD_T)ᵀΦD_T − γL_e²)u ≥ 0`. Its best `γ` is
+/// `2k · λ_min` of the exact window gramian `(Λ⁻¹ − Φ_yᵀΛ⁻¹Φ_y)/(2k)` (DESIGN.md §2, item 1).
+pub fn prove_gramian(graph: &Graph, coords: &TreeCoords, phi: &IMatrix, gamma: f64) -> bool {
+    let dt = tree_incidence(graph, coords);
+    let le = IMatrix::from_fn(coords.p(), coords.p(), |a, b| point(coords.le[a][b] as f64));
+    let b = phi.mul(&dt);
+    let m = le
+        .sub(&b.transpose().mul(&b))
+        .sub(&le.mul(&le).scale(point(gamma)));
+    prove_positive_definite(&m).is_ok()
 }
