@@ -71,9 +71,9 @@ pub fn transition_rates(
     if phi.is_empty() {
         return TransitionRates::default();
     }
-    let gramian = gramian_rate(net, paper, &phi, w);
+    let gramian = gramian_rate(net, paper, &phi, w, grid.waits);
     let a: Vec<IMatrix> = phi.iter().map(on_disagreement).collect();
-    let contraction = euclidean_contraction(&a, w);
+    let contraction = euclidean_contraction(&a, w, grid.waits);
     let (periodic, floquet) = match cum.period {
         Some(tau) => (
             periodic_rate(&a[0], tau, PERIODIC_ETA),
@@ -112,6 +112,7 @@ pub fn gramian_rate(
     paper: &PaperAnalysis,
     phi: &[IMatrix],
     window: Interval,
+    waits: u32,
 ) -> Option<GramianRate> {
     let coords = &paper.coords;
     let dt = tree_incidence(&net.graph, coords).mid();
@@ -140,7 +141,7 @@ pub fn gramian_rate(
         }
     };
     let (q, rate, constant) =
-        gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window);
+        gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window, waits);
     (!rate.is_empty()).then_some(GramianRate {
         gamma,
         q,
@@ -151,7 +152,11 @@ pub fn gramian_rate(
 }
 
 /// Euclidean contraction (`P = I`) over the grid windows, proved.
-pub fn euclidean_contraction(a: &[IMatrix], window: Interval) -> Option<ContractionRate> {
+pub fn euclidean_contraction(
+    a: &[IMatrix],
+    window: Interval,
+    waits: u32,
+) -> Option<ContractionRate> {
     let n1 = a.first()?.rows();
     let g0 = euclidean_metric(n1 + 1);
     let g0f = g0.mid();
@@ -160,7 +165,7 @@ pub fn euclidean_contraction(a: &[IMatrix], window: Interval) -> Option<Contract
         .map(|aj| generalized_max(&(aj.mid().transpose() * &g0f * aj.mid()), &g0f).sqrt())
         .fold(0.0, f64::max);
     let rho = prove_rho(est, |rho| a.iter().all(|aj| prove_step(aj, &g0, rho)))?;
-    let (rate, constant) = contraction_rate(rho, 1.0, 1.0, window);
+    let (rate, constant) = contraction_rate(rho, 1.0, 1.0, window, waits);
     Some(ContractionRate {
         rho,
         metric: None,
@@ -216,7 +221,7 @@ pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<Contract
     }
     let est = generalized_max(&(am.transpose() * &p * &am), &p).sqrt();
     let rho = prove_rho(est, |rho| prove_step(a, &pi, rho))?;
-    let (rate, constant) = contraction_rate(rho, c1, c2, period);
+    let (rate, constant) = contraction_rate(rho, c1, c2, period, 2);
     Some(ContractionRate {
         rho,
         metric: Some(p),

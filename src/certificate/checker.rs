@@ -331,7 +331,7 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
             let refusal = if !lambda_ok {
                 Some("depends on a refused lambda claim".to_string())
             } else {
-                gramian_refusal(claim, &net, &coords, &phi, l, w)
+                gramian_refusal(claim, &net, &coords, &phi, l, w, grid.waits)
             };
             push_rate(&mut c, "rates.gramian", claim, refusal);
         }
@@ -339,7 +339,8 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         let g0 = euclidean_metric(net.graph.n());
         for (name, claim) in contraction_claims {
             let Some(claim) = claim else { continue };
-            let refusal = contraction_refusal(name, claim, &a, &g0, w, net.signals.periodic);
+            let refusal =
+                contraction_refusal(name, claim, &a, &g0, w, grid.waits, net.signals.periodic);
             push_rate(&mut c, name, claim, refusal);
         }
     }
@@ -355,6 +356,7 @@ fn gramian_refusal(
     phi: &[IMatrix],
     l: &super::format::LambdaClaims,
     window: Interval,
+    waits: u32,
 ) -> Option<String> {
     let Some(Witness::Gramian(w)) = &claim.witness else {
         return Some("no gramian witness (γ) given".into());
@@ -382,6 +384,7 @@ fn gramian_refusal(
         iv(l.min.lower, l.min.upper),
         iv(l.max.lower, l.max.upper),
         window,
+        waits,
     );
     rate_refusal(claim, rate, constant)
 }
@@ -394,6 +397,7 @@ fn contraction_refusal(
     a: &[IMatrix],
     g0: &IMatrix,
     window: Interval,
+    waits: u32,
     periodic: bool,
 ) -> Option<String> {
     let Some(Witness::Contraction(w)) = &claim.witness else {
@@ -436,7 +440,7 @@ fn contraction_refusal(
             "ρ²P − AᵀPA is not provably positive definite for grid window {j}"
         ));
     }
-    let (rate, constant) = contraction_rate(w.rho, w.c1, w.c2, window);
+    let (rate, constant) = contraction_rate(w.rho, w.c1, w.c2, window, waits);
     rate_refusal(claim, rate, constant)
 }
 

@@ -3,7 +3,7 @@
 use inari::Interval;
 
 use super::log::{ln, ln_inv_one_minus, ln_inv_one_minus_any};
-use super::scalar::{iv, point, sqrt_int};
+use super::scalar::{iv, point, pow_int, sqrt_int};
 
 /// The paper's contraction factor per window (its boxed formula, with `k²` in `K_δ` as its
 /// final formula requires):
@@ -41,28 +41,40 @@ pub fn paper_constant(lambda_min: Interval, lambda_max: Interval, q: Interval) -
 }
 
 /// A contraction `ρ` per window `T` in a metric with `c₁G₀ ⪯ P ⪯ c₂G₀`:
-/// rate `r = −ln ρ / T` and constant `C = √(c₂/c₁) / ρ²` (enclosed). The constant covers the
-/// wait until the next grid point and the partial window at the end (`δ` never grows).
-pub fn contraction_rate(rho: f64, c1: f64, c2: f64, window: Interval) -> (Interval, Interval) {
+/// rate `r = −ln ρ / T` and constant `C = √(c₂/c₁) / ρ^w` (enclosed), `w` = [`Grid::waits`]:
+/// between `t₀` and `t` at least `(t − t₀)/T − w` grid windows lie, because `δ` never grows
+/// while we wait for the next grid point and after the last one (`w = 2` when the part of
+/// the horizon after the last grid window is provably shorter than `T`, else `3`).
+///
+/// [`Grid::waits`]: super::transition::Grid::waits
+pub fn contraction_rate(
+    rho: f64,
+    c1: f64,
+    c2: f64,
+    window: Interval,
+    waits: u32,
+) -> (Interval, Interval) {
     let r = -ln(point(rho)) / window;
-    let c = (point(c2) / point(c1)).sqrt() / point(rho).sqr();
+    let c = (point(c2) / point(c1)).sqrt() / pow_int(point(rho), waits);
     (r, c)
 }
 
 /// The exact-gramian rate: `q = λ_min(Λ)·γ` per grid window, where `γ` is proved by
 /// [`super::transition::prove_gramian`]; `V = ‖δ‖²` then shrinks by `1 − q` per window and
 /// never grows between, so `‖x_T(t)‖ ≤ C e^{−r(t−t₀)} ‖x_T(t₀)‖` with
-/// `r = ln(1/(1 − q))/(2T)` and `C = √(λ_max/λ_min)/(1 − q)` (the `1/(1 − q)` pays for the
-/// wait until the next grid point and the partial window at the end). Returns `(q, r, C)`,
-/// empty when `q` cannot be shown `< 1`.
+/// `r = ln(1/(1 − q))/(2T)` and `C = √(λ_max/λ_min)·(1 − q)^{−w/2}` (`w` as in
+/// [`contraction_rate`]: the wait until the next grid point and the partial window at the
+/// end). Returns `(q, r, C)`, empty when `q` cannot be shown `< 1`.
 pub fn gramian_rate(
     gamma: f64,
     lambda_min: Interval,
     lambda_max: Interval,
     window: Interval,
+    waits: u32,
 ) -> (Interval, Interval, Interval) {
     let q = (lambda_min * point(gamma)).intersection(iv(0.0, 1.0));
     let r = ln_inv_one_minus_any(q) / (point(2.0) * window);
-    let c = (lambda_max / lambda_min).sqrt() / (point(1.0) - q);
+    let shrink = point(1.0) - q; // 1 − q = ρ² for V = ‖δ‖²
+    let c = (lambda_max / lambda_min).sqrt() / pow_int(shrink, waits).sqrt();
     (q, r, c)
 }

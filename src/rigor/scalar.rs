@@ -32,3 +32,8 @@ pub fn sqrt(x: Interval) -> Interval {
 pub fn sqrt_int(n: usize) -> Interval {
     point(n as f64).sqrt()
 }
+
+/// `x^n` by repeated multiplication (enclosed; inari's `powi` needs MPFR).
+pub fn pow_int(x: Interval, n: u32) -> Interval {
+    (0..n).fold(point(1.0), |acc, _| acc * x)
+}

@@ -40,6 +40,12 @@ pub fn laplacian(graph: &Graph, w: &[Interval]) -> IMatrix {
 pub struct Grid {
     pub window: Interval,
     pub starts: Vec<Interval>,
+    /// How many windows' worth of time an envelope must allow for outside full grid
+    /// windows: 2 (the wait until the first grid point, and the part after the last one)
+    /// when the horizon after the last grid window is provably shorter than `T` (always for
+    /// periodic signals), else 3 (it is then shorter than `2T`, as the next window did not
+    /// provably fit).
+    pub waits: u32,
 }
 
 impl Grid {
@@ -62,7 +68,17 @@ impl Grid {
                 starts.clear();
             }
         }
-        Grid { window, starts }
+        let waits = match (cum.period, starts.last()) {
+            (Some(_), _) => 2,
+            // The tail t_N − (g + T) < T  ⇔  t_N − g < 2T, proved on the enclosures.
+            (None, Some(&g)) if (tn - g).sup() < (window + window).inf() => 2,
+            _ => 3,
+        };
+        Grid {
+            window,
+            starts,
+            waits,
+        }
     }
 }
 
