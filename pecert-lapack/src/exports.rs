@@ -278,15 +278,15 @@ macro_rules! syevr_export {
         /// triangle of A that is read.  Eigenvalues are returned in ascending order in
         /// W(1..M), M in `M`; with `JOBZ = 'V'`, `ISUPPZ(2i-1..2i)` are the first and last
         /// nonzero rows of eigenvector i (filled for every `RANGE`).  A is not modified (LAPACK
-        /// only promises to destroy it).  `ABSTOL` is ignored: nalgebra's symmetric QR
-        /// algorithm always converges to full working accuracy.
+        /// only promises to destroy it).  The algorithm is the cyclic Jacobi method (not
+        /// MRRR); `ABSTOL` is ignored, Jacobi always converges to full working accuracy.
         ///
         /// Workspace: `LWORK ≥ max(1, 26n)`, `LIWORK ≥ max(1, 10n)` as LAPACK; `LWORK = -1` or
         /// `LIWORK = -1` is a workspace query that writes these sizes to `WORK(1)` and
         /// `IWORK(1)` and returns.  The sizes are also written on a normal exit.
         ///
         /// `INFO`: 0 on success; `1` if A has a non-finite entry (W is filled with NaN) or the
-        /// QR iteration did not converge; `-i` for an illegal i-th argument in dsyevr's order
+        /// Jacobi iteration did not converge (not seen in practice); `-i` for an illegal i-th argument in dsyevr's order
         /// (`-1` JOBZ, `-2` RANGE, `-3` UPLO, `-4` n, `-6` LDA, `-8` VU ≤ VL, `-9` IL, `-10` IU,
         /// `-15` LDZ, `-18` LWORK, `-20` LIWORK), with an XERBLA report.
         #[no_mangle]
@@ -333,7 +333,8 @@ macro_rules! gesvd_export {
         /// `'O'` (the first min(m,n) columns overwrite A), `'N'` (no U); `JOBVT` likewise for
         /// the rows of Vᵀ (`'A'`: n×n, `'S'`/`'O'`: min(m,n)×n); `JOBU` and `JOBVT` cannot
         /// both be `'O'`.  S holds the singular values, non-negative and descending.  Computed
-        /// with nalgebra's SVD; the extra columns for `'A'` complete an orthonormal basis.  A
+        /// by one-sided Jacobi (not QR iteration); the extra columns for `'A'` complete an
+        /// orthonormal basis.  A
         /// is only modified for an `'O'` option (LAPACK only promises to destroy it).
         ///
         /// Workspace: `LWORK ≥ max(1, 3 min(m,n) + max(m,n), 5 min(m,n))` (the documented
@@ -376,8 +377,8 @@ macro_rules! gesdd_export {
         /// Options: `JOBZ` = `'A'` (U m×m and Vᵀ n×n), `'S'` (U m×min(m,n), Vᵀ min(m,n)×n),
         /// `'O'` (if m ≥ n, U's n columns overwrite A and Vᵀ goes to VT; otherwise U goes to
         /// U and Vᵀ's m rows overwrite A), `'N'` (singular values only).  S is non-negative
-        /// and descending.  The algorithm is nalgebra's QR-iteration SVD, not divide and
-        /// conquer; results agree to rounding.  `IWORK` is not referenced.
+        /// and descending.  The algorithm is one-sided Jacobi, not divide and conquer;
+        /// results agree to rounding.  `IWORK` is not referenced.
         ///
         /// Workspace: `LWORK` at least the documented minimum (`'N'`: 3mn + max(mx, 7mn);
         /// `'O'`: 3mn + max(mx, 5mn² + 4mn); `'S'`: 4mn² + 7mn; `'A'`: 4mn² + 6mn + mx; with

@@ -3,8 +3,9 @@
 //! Clarabel 0.11 (feature `sdp`) calls dense BLAS/LAPACK through the `blas`/`lapack` crates, which
 //! declare the Fortran symbols in `blas-sys`/`lapack-sys`.  With Clarabel's `blas-src`/`lapack-src`
 //! features on and no backend feature chosen, nothing provides those symbols.  This crate does,
-//! in plain Rust (nalgebra for the eigen/singular value decompositions, matrixmultiply for the
-//! matrix products), so no system BLAS/LAPACK is needed.
+//! in plain Rust (Jacobi methods for the symmetric eigenproblem and the SVD, matrixmultiply
+//! for the matrix products, nalgebra only as a matrix container), so no system BLAS/LAPACK
+//! is needed.
 //!
 //! # Using it
 //!
@@ -171,10 +172,16 @@ pub(crate) trait Real:
     const ONE: Self;
     /// Machine epsilon (LAPACK's `EPS`, unit roundoff times two).
     const EPSILON: Self;
+    /// Smallest positive normal number.
+    const MIN_POSITIVE: Self;
+    fn from_usize(n: usize) -> Self;
     /// A workspace size as a float, rounded up so that reading it back never gives less.
     fn from_lwork(n: usize) -> Self;
     fn fabs(self) -> Self;
     fn fsqrt(self) -> Self;
+    /// A power of two `s` with `amax · s` in [1/2, 1) (clamped to the normal range), for
+    /// scaling a matrix with largest magnitude `amax > 0` without rounding error.
+    fn pow2_scale(amax: Self) -> Self;
     fn finite(self) -> bool;
     fn is_nan_(self) -> bool;
     /// `C ← α A B + β C` with general strides (matrixmultiply).
@@ -202,6 +209,10 @@ macro_rules! impl_real {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             const EPSILON: Self = <$t>::EPSILON;
+            const MIN_POSITIVE: Self = <$t>::MIN_POSITIVE;
+            fn from_usize(n: usize) -> Self {
+                n as $t
+            }
             fn from_lwork(n: usize) -> Self {
                 let mut x = n as $t;
                 while (x as f64) < n as f64 {
@@ -214,6 +225,11 @@ macro_rules! impl_real {
             }
             fn fsqrt(self) -> Self {
                 self.sqrt()
+            }
+            fn pow2_scale(amax: Self) -> Self {
+                let e = (amax as f64).log2().floor() as i32 + 1;
+                let e = e.clamp(<$t>::MIN_EXP + 2, <$t>::MAX_EXP - 2);
+                2f64.powi(-e) as $t
             }
             fn finite(self) -> bool {
                 self.is_finite()

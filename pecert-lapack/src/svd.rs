@@ -1,10 +1,12 @@
 //! Singular value decompositions: gesvd, gesdd (generic bodies; see `exports`).
 //!
-//! Both use nalgebra's bidiagonalization + implicit-shift QR SVD (so `gesdd` is not a
-//! divide-and-conquer algorithm here, only its interface).  Singular values come out
-//! non-negative and in descending order, as LAPACK returns them.
+//! Both use one-sided (Hestenes) Jacobi, so `gesdd` is not a divide-and-conquer algorithm
+//! here, only its interface.  Singular values come out non-negative and in descending
+//! order, as LAPACK returns them.  (nalgebra 0.33's own SVD and symmetric eigensolver were
+//! tried first and rejected: with vectors requested they return wrong singular values /
+//! eigenpairs for some rank-deficient or repeated-eigenvalue inputs.)
 
-use crate::eig::max_iter;
+use crate::eig::{jacobi_t, two_columns, MAX_SWEEPS};
 use crate::*;
 use nalgebra::DMatrix;
 
@@ -15,25 +17,141 @@ struct ThinSvd<T: Real> {
     vt: Option<DMatrix<T>>,
 }
 
+/// One-sided (Hestenes) Jacobi on the columns of the column-major `rows × cols` matrix `g`
+/// (rows ≥ cols): rotates pairs of columns until every pair is orthogonal to within
+/// `rows · ε` (relative to the two column norms, LAPACK dgesvj's tolerance).  If `v`
+/// (cols × cols, column-major) is given, the same rotations are applied to its columns, so
+/// starting from the identity it ends as the orthogonal V with `G_in V = G_out`.
+/// Returns false if [`MAX_SWEEPS`] sweeps did not suffice.
+fn hestenes<T: Real>(g: &mut [T], rows: usize, cols: usize, mut v: Option<&mut [T]>) -> bool {
+    let tol = T::EPSILON * <T as Real>::from_usize(rows.max(1));
+    for _sweep in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for p in 0..cols.saturating_sub(1) {
+            for q in p + 1..cols {
+                let (gp, gq) = two_columns(g, rows, p, q);
+                let (mut alpha, mut beta, mut gamma) = (T::ZERO, T::ZERO, T::ZERO);
+                for k in 0..rows {
+                    alpha += gp[k] * gp[k];
+                    beta += gq[k] * gq[k];
+                    gamma += gp[k] * gq[k];
+                }
+                if gamma == T::ZERO || alpha == T::ZERO || beta == T::ZERO {
+                    continue;
+                }
+                if gamma.fabs() <= tol * alpha.fsqrt() * beta.fsqrt() {
+                    continue;
+                }
+                rotated = true;
+                let t = jacobi_t((beta - alpha) / (gamma + gamma));
+                let c = T::ONE / (t * t + T::ONE).fsqrt();
+                let s = t * c;
+                for k in 0..rows {
+                    let x = gp[k];
+                    let y = gq[k];
+                    gp[k] = c * x - s * y;
+                    gq[k] = s * x + c * y;
+                }
+                if let Some(v) = v.as_deref_mut() {
+                    let (vp, vq) = two_columns(v, cols, p, q);
+                    for k in 0..cols {
+                        let x = vp[k];
+                        let y = vq[k];
+                        vp[k] = c * x - s * y;
+                        vq[k] = s * x + c * y;
+                    }
+                }
+            }
+        }
+        if !rotated {
+            return true;
+        }
+    }
+    false
+}
+
+/// The SVD by one-sided Jacobi on A (if m ≥ n) or Aᵀ (if m < n), after scaling by a power
+/// of two to largest magnitude in [1/2, 1).  The singular values are the final column norms;
+/// the left vectors of the Jacobi matrix are its normalized columns (a column whose squared
+/// norm could have underflowed is treated as zero and replaced by an orthonormal completion),
+/// the right vectors the accumulated rotations.  `None` if Jacobi did not converge.
 fn thin_svd<T: Real>(a: DMatrix<T>, want_u: bool, want_vt: bool) -> Option<ThinSvd<T>> {
     let (m, n) = a.shape();
     let k = m.min(n);
-    let svd = nalgebra::SVD::try_new_unordered(a, want_u, want_vt, T::EPSILON, max_iter(m.max(n)))?;
+    let tall = m >= n;
+    let rows = m.max(n);
+    let mut g: Vec<T> = if tall {
+        a.as_slice().to_vec()
+    } else {
+        a.transpose().as_slice().to_vec()
+    };
+    let amax = g
+        .iter()
+        .fold(T::ZERO, |mx, &x| if x.fabs() > mx { x.fabs() } else { mx });
+    let scale = if amax > T::ZERO {
+        T::pow2_scale(amax)
+    } else {
+        T::ONE
+    };
+    g.iter_mut().for_each(|x| *x *= scale);
+    // G's left vectors are A's U if tall, A's V otherwise; G's right vectors the other way.
+    let need_left = if tall { want_u } else { want_vt };
+    let need_right = if tall { want_vt } else { want_u };
+    let mut w = if need_right {
+        DMatrix::<T>::identity(k, k)
+    } else {
+        DMatrix::<T>::zeros(0, 0)
+    };
+    let wslice = if need_right {
+        Some(w.as_mut_slice())
+    } else {
+        None
+    };
+    if !hestenes(&mut g, rows, k, wslice) {
+        return None;
+    }
+    let norms: Vec<T> = (0..k)
+        .map(|c| {
+            let col = &g[c * rows..(c + 1) * rows];
+            col.iter().fold(T::ZERO, |acc, &x| acc + x * x).fsqrt()
+        })
+        .collect();
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&i, &j| {
-        svd.singular_values[j]
-            .partial_cmp(&svd.singular_values[i])
+        norms[j]
+            .partial_cmp(&norms[i])
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let s = order.iter().map(|&i| svd.singular_values[i]).collect();
-    let u = svd
-        .u
-        .as_ref()
-        .map(|u| DMatrix::from_fn(m, k, |r, c| u[(r, order[c])]));
-    let vt = svd
-        .v_t
-        .as_ref()
-        .map(|vt| DMatrix::from_fn(k, n, |r, c| vt[(order[r], c)]));
+    let s: Vec<T> = order.iter().map(|&i| norms[i] / scale).collect();
+    let left = if need_left {
+        // normalized columns for the reliable ones (a prefix, the norms being sorted)
+        let floor = (T::MIN_POSITIVE / T::EPSILON).fsqrt();
+        let kk = order.iter().take_while(|&&i| norms[i] > floor).count();
+        let mut q = DMatrix::<T>::zeros(rows, kk);
+        for (c, &i) in order.iter().take(kk).enumerate() {
+            let r = T::ONE / norms[i];
+            for row in 0..rows {
+                q[(row, c)] = g[row + i * rows] * r;
+            }
+        }
+        Some(if kk < k {
+            complete_basis(&q).columns(0, k).into_owned()
+        } else {
+            q
+        })
+    } else {
+        None
+    };
+    let right = if need_right {
+        Some(DMatrix::from_fn(k, k, |r, c| w[(r, order[c])]))
+    } else {
+        None
+    };
+    let (u, vt) = if tall {
+        (left, right.map(|v| v.transpose()))
+    } else {
+        (right, left.map(|v| v.transpose()))
+    };
     Some(ThinSvd { s, u, vt })
 }
 
