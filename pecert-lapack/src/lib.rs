@@ -62,7 +62,6 @@ use std::cell::Cell;
 use std::io::Write;
 use std::os::raw::{c_char, c_int};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 mod blas;
 mod chol;
@@ -93,22 +92,25 @@ pub const ROUTINES: [&str; 22] = [
     "SGESVD", "SGESDD",
 ];
 
-static CALLS: [AtomicU64; 22] = [const { AtomicU64::new(0) }; 22];
+thread_local! {
+    static CALLS: [Cell<u64>; 22] = const { [const { Cell::new(0) }; 22] };
+}
 
 /// How many times the routine `name` (e.g. `"dsyevr"`, `"DGEMM"` or `"dgemm_"`; case
-/// insensitive) has been called in this process, by anyone.  Lets a test confirm that a
-/// solver really went through these symbols.  Unknown names give 0.
+/// insensitive) has been called on the current thread.  Lets a test confirm that a solver
+/// running on its thread really went through these symbols, undisturbed by tests running in
+/// parallel.  Unknown names give 0.
 pub fn call_count(name: &str) -> u64 {
     let name = name.trim_end_matches('_');
     ROUTINES
         .iter()
         .position(|r| r.eq_ignore_ascii_case(name))
-        .map_or(0, |i| CALLS[i].load(Ordering::Relaxed))
+        .map_or(0, |i| CALLS.with(|c| c[i].get()))
 }
 
 fn count_call(name: &'static str) {
     if let Some(i) = ROUTINES.iter().position(|r| *r == name) {
-        CALLS[i].fetch_add(1, Ordering::Relaxed);
+        CALLS.with(|c| c[i].set(c[i].get() + 1));
     }
 }
 

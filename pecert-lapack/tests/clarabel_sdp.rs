@@ -325,7 +325,7 @@ fn lovasz_theta_of_the_petersen_graph_is_4() {
 
 #[test]
 fn solver_really_calls_this_crates_lapack() {
-    // Whatever order the tests ran in, solving one 6×6 SDP must go through these symbols.
+    // Solving one 6×6 SDP (on this thread) must go through these symbols.
     let before: Vec<u64> = ["dsyevr", "dpotrf", "dgesdd", "dgemm", "dsyrk"]
         .iter()
         .map(|r| pecert_lapack::call_count(r))
@@ -342,5 +342,42 @@ fn solver_really_calls_this_crates_lapack() {
             pecert_lapack::call_count(r) > before[i],
             "{r} was not called by Clarabel"
         );
+    }
+}
+
+#[test]
+fn chordal_decomposition_on_banded_sdps() {
+    // min t s.t. tI − A ⪰ 0 with A banded: the aggregate sparsity pattern is banded, so
+    // Clarabel's chordal decomposition splits the cone into overlapping cliques (of size
+    // bandwidth + 1) and completes the PSD solution afterwards.
+    // (a) A = tridiag(1, 2, 1): λ_max = 2 + 2 cos(π/(n+1)) exactly.
+    // (b) a random symmetric matrix of bandwidth 4 (cliques of 5: dsyevr & co. are used).
+    let n = 12;
+    let tri_a = DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+        0 => 2.0,
+        1 => 1.0,
+        _ => 0.0,
+    });
+    let tri_want = 2.0 + 2.0 * (std::f64::consts::PI / (n as f64 + 1.0)).cos();
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let n2 = 16;
+    let mut band = DMatrix::zeros(n2, n2);
+    for i in 0..n2 {
+        for j in i..(i + 5).min(n2) {
+            let v = rng.gen_range(-1.0..1.0);
+            band[(i, j)] = v;
+            band[(j, i)] = v;
+        }
+    }
+    let band_want = *sorted_eigenvalues(&band).last().unwrap();
+    for (a, want, uses_lapack) in [(tri_a, tri_want, false), (band, band_want, true)] {
+        let n = a.nrows();
+        let before = pecert_lapack::call_count("dsyevr");
+        let (status, cost, _) = lambda_max_sdp(&a);
+        assert_eq!(status, SolverStatus::Solved, "n = {n}");
+        assert!((cost - want).abs() < 1e-6, "n = {n}: {cost} vs {want}");
+        if uses_lapack {
+            assert!(pecert_lapack::call_count("dsyevr") > before);
+        }
     }
 }
