@@ -198,7 +198,7 @@ pub(crate) unsafe fn syevr<T: Real>(
         Range::Values => {
             vlv = rd(vl, 7)?;
             vuv = rd(vu, 8)?;
-            if n > 0 && !(vuv > vlv) {
+            if n > 0 && vuv.partial_cmp(&vlv) != Some(std::cmp::Ordering::Greater) {
                 return Err(8);
             }
         }
@@ -264,7 +264,7 @@ pub(crate) unsafe fn syevr<T: Real>(
     let w_out = slice_mut(w, n, 13)?;
     if !s.iter().all(|x| x.finite()) {
         // LAPACK has no defined answer for non-finite input; report failure (INFO > 0).
-        w_out.fill(T::ZERO / T::ZERO);
+        w_out.fill(T::NAN);
         return Ok(1);
     }
     let Some((vals, vecs)) = sym_eigen(s, n, wantz) else {

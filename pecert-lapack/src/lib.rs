@@ -57,6 +57,8 @@
 
 #![allow(clippy::too_many_arguments)]
 #![allow(clippy::missing_safety_doc)]
+// Index loops mirror the reference Fortran and keep the column-major arithmetic visible.
+#![allow(clippy::needless_range_loop)]
 
 use std::cell::Cell;
 use std::io::Write;
@@ -176,6 +178,7 @@ pub(crate) trait Real:
     const EPSILON: Self;
     /// Smallest positive normal number.
     const MIN_POSITIVE: Self;
+    const NAN: Self;
     fn from_usize(n: usize) -> Self;
     /// A workspace size as a float, rounded up so that reading it back never gives less.
     fn from_lwork(n: usize) -> Self;
@@ -212,6 +215,7 @@ macro_rules! impl_real {
             const ONE: Self = 1.0;
             const EPSILON: Self = <$t>::EPSILON;
             const MIN_POSITIVE: Self = <$t>::MIN_POSITIVE;
+            const NAN: Self = <$t>::NAN;
             fn from_usize(n: usize) -> Self {
                 n as $t
             }

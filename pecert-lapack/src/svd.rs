@@ -307,7 +307,7 @@ pub(crate) unsafe fn gesvd<T: Real>(
     let amat = read_a(a, m, n, lda);
     if !amat.iter().all(|x| x.finite()) {
         // no meaningful SVD: report non-convergence of all k − 1 superdiagonals
-        s.fill(T::ZERO / T::ZERO);
+        s.fill(T::NAN);
         return Ok((k as i32 - 1).max(1));
     }
     let Some(svd) = thin_svd(amat, ju != Job::No, jv != Job::No) else {
@@ -412,7 +412,7 @@ pub(crate) unsafe fn gesdd<T: Real>(
         return Ok(-4);
     }
     if !amat.iter().all(|x| x.finite()) {
-        s.fill(T::ZERO / T::ZERO);
+        s.fill(T::NAN);
         return Ok(1);
     }
     let want = jz != Job::No;

@@ -3,6 +3,12 @@
 //! row counts (padding must stay untouched), strided and negative increments, the α = 0 and
 //! β = 0 special cases, and the illegal-argument reports.
 
+#![allow(
+    clippy::too_many_arguments,
+    clippy::type_complexity,
+    clippy::byte_char_slices
+)]
+
 mod common;
 
 use common::*;
@@ -246,7 +252,7 @@ fn gemm_special_scalars<T: Prec>() {
         &mut c,
         1,
     );
-    assert!(c[0] != c[0]);
+    assert!(f(c[0]).is_nan());
     assert_eq!(take_last_error(), None);
 }
 both!(
@@ -649,7 +655,7 @@ fn syrk_all_options<T: Prec>() {
             assert!((f(c[i + j * 3]) - want[(i, j)]).abs() < 10.0 * T::TOL);
         }
         for i in j + 1..3 {
-            assert!(c[i + j * 3] != c[i + j * 3], "lower triangle touched");
+            assert!(f(c[i + j * 3]).is_nan(), "lower triangle touched");
         }
     }
     // illegal

@@ -9,6 +9,11 @@
 //! Clarabel handles PSD blocks of size ≤ 3 with closed-form 2×2/3×3 code and only calls
 //! `dsyevr`/`dpotrf`/`dpotrs`/`dgesdd` for blocks of size ≥ 4, so the tests use both.
 
+#![allow(
+    clippy::too_many_arguments,
+    clippy::type_complexity,
+    clippy::byte_char_slices
+)]
 #![allow(non_snake_case)]
 
 extern crate pecert_lapack;

@@ -4,6 +4,12 @@
 //! Clarabel uses, non-positive-definite and singular inputs (INFO > 0), non-finite inputs, and
 //! the INFO < 0 codes for illegal arguments.
 
+#![allow(
+    clippy::too_many_arguments,
+    clippy::type_complexity,
+    clippy::byte_char_slices
+)]
+
 mod common;
 
 use common::*;
@@ -219,7 +225,7 @@ fn gesv_random<T: Prec>() {
             assert!(l.amax() <= 1.0 + T::TOL);
             let mut pa = am.clone();
             for (j, &p) in ipiv.iter().enumerate() {
-                assert!(p as usize >= j + 1 && p as usize <= n, "ipiv[{j}] = {p}");
+                assert!(p as usize > j && p as usize <= n, "ipiv[{j}] = {p}");
                 pa.swap_rows(j, p as usize - 1);
             }
             assert_close(&(l * u), &pa, T::TOL * 10.0 * n as f64, &what);
