@@ -72,6 +72,26 @@ impl WindowProblem<'_> {
         gramian_of(self.coords, &self.integrals(s))
     }
 
+    /// The gramians at the lower and at the upper ends of the integrals, for every start in
+    /// `s`: `M_lo ⪯ M(t₀) ⪯ M_hi` in the Loewner order for every true `t₀ ∈ s` and every
+    /// signal in the band, because `M(ω) = Σ_e ω_e r_e r_eᵀ` is monotone in each `ω_e ≥ 0`
+    /// (each term is positive semidefinite). So `λ_min(M(t₀)) ≥ λ_min(M_lo)` and
+    /// `λ_max(M(t₀)) ≤ λ_max(M_hi)` — much tighter than treating the entries of `M`
+    /// independently when the band is wide.
+    pub fn gramian_ends(&self, s: Interval) -> (IMatrix, IMatrix) {
+        let w = self.integrals(s);
+        let end = |x: f64| {
+            if x.is_finite() {
+                point(x)
+            } else {
+                Interval::ENTIRE // an unbounded enclosure proves nothing, and says so
+            }
+        };
+        let lo: Vec<Interval> = w.iter().map(|x| end(x.inf())).collect();
+        let hi: Vec<Interval> = w.iter().map(|x| end(x.sup())).collect();
+        (gramian_of(self.coords, &lo), gramian_of(self.coords, &hi))
+    }
+
     /// Is the float `s` provably a window start in the domain?
     pub fn start_in_domain(&self, s: f64) -> bool {
         if self.periodic() {
@@ -111,14 +131,15 @@ pub struct PeRefusal {
     pub reason: String,
 }
 
-/// Proves `μ₁ ≥ a`: `M(t₀) − aI ≻ 0` at every candidate (for `a ≤ 0`: `M ⪰ 0` always holds,
-/// since `M = R diag(∫w) Rᵀ` with `∫w ≥ 0`).
+/// Proves `μ₁ ≥ a`: `M_lo(t₀) − aI ≻ 0` at every candidate (see
+/// [`WindowProblem::gramian_ends`]; for `a ≤ 0`: `M ⪰ 0` always holds, since
+/// `M = R diag(∫w) Rᵀ` with `∫w ≥ 0`).
 pub fn prove_mu1_at_least(pb: &WindowProblem<'_>, a: f64) -> Result<(), PeRefusal> {
     if a <= 0.0 {
         return Ok(());
     }
     for s in pb.candidates() {
-        let m = pb.gramian(s).shift(point(a));
+        let m = pb.gramian_ends(s).0.shift(point(a));
         if let Err(e) = prove_positive_definite(&m) {
             return Err(PeRefusal {
                 start: s,
@@ -129,11 +150,13 @@ pub fn prove_mu1_at_least(pb: &WindowProblem<'_>, a: f64) -> Result<(), PeRefusa
     Ok(())
 }
 
-/// Proves `μ₂ ≤ b`: `bI − M(t₀) ≻ 0` at every candidate.
+/// Proves `μ₂ ≤ b`: `bI − M_hi(t₀) ≻ 0` at every candidate.
 pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal> {
     let p = pb.coords.p();
     for s in pb.candidates() {
-        let m = IMatrix::identity(p).scale(point(b)).sub(&pb.gramian(s));
+        let m = IMatrix::identity(p)
+            .scale(point(b))
+            .sub(&pb.gramian_ends(s).1);
         if let Err(e) = prove_positive_definite(&m) {
             return Err(PeRefusal {
                 start: s,
@@ -144,10 +167,10 @@ pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal
     Ok(())
 }
 
-/// Upper bound on `μ₁ ≤ λ_min(M(s))` at the window start `s` (a float in the domain): the
-/// Rayleigh quotient of the midpoint's float eigenvector (enclosed).
+/// Upper bound on `μ₁ ≤ λ_min(M(s)) ≤ λ_min(M_hi(s))` at the window start `s` (a float in the
+/// domain): the Rayleigh quotient of the float eigenvector (enclosed).
 pub fn mu1_upper_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
-    let m = pb.gramian(point(s));
+    let m = pb.gramian_ends(point(s)).1;
     match extreme_vector(&m, false) {
         Some(v) => rayleigh(&m, &v).sup(),
         None => f64::INFINITY,
@@ -166,9 +189,10 @@ fn extreme_vector(m: &IMatrix, largest: bool) -> Option<Vec<f64>> {
     v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
-/// Lower bound on `μ₂ ≥ λ_max(M(s))` at the window start `s` (enclosed, Rayleigh).
+/// Lower bound on `μ₂ ≥ λ_max(M(s)) ≥ λ_max(M_lo(s))` at the window start `s` (enclosed,
+/// Rayleigh).
 pub fn mu2_lower_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
-    let m = pb.gramian(point(s));
+    let m = pb.gramian_ends(point(s)).0;
     match extreme_vector(&m, true) {
         Some(v) => rayleigh(&m, &v).inf().max(0.0),
         None => 0.0,

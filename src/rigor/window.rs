@@ -7,6 +7,11 @@
 //! if `x` lies outside it by at most `d`, then `|Cum(x) − f_j(x)| ≤ 2 W d`. Sample times are
 //! themselves enclosures (inexact decimals), so `d` is computed from the enclosures and the
 //! widening `[−2Wd, 2Wd]` is added. Periodic signals extend by `Cum(x + τ) = Cum(x) + C_N`.
+//!
+//! Uncertain weights (a band `[w_lo, w_hi]` per sample) are handled without the dependency
+//! problem of `Cum(b) − Cum(a)` on wide intervals: since `w_lo ≤ w ≤ w_hi` pointwise,
+//! `∫_a^b w_lo ≤ ∫_a^b w ≤ ∫_a^b w_hi`, and each side is the difference of the cumulative
+//! integral of a *point-valued* signal (`w_lo` or `w_hi`), which stays tight.
 
 use inari::Interval;
 
@@ -21,8 +26,10 @@ pub struct CumulativeIntegrals {
     pub times: Vec<Interval>,
     /// Nearest floats of the times, for locating segments.
     pub nominal_times: Vec<f64>,
-    /// `cum[i][e]` encloses `∫_{t_0}^{t_i} w_e`, `i = 0 … N`.
-    pub cum: Vec<Vec<Interval>>,
+    /// `cum_lo[i][e]` encloses `∫_{t_0}^{t_i} w_lo,e` and `cum_hi[i][e]` encloses
+    /// `∫_{t_0}^{t_i} w_hi,e`, `i = 0 … N` (the band's lower and upper signals).
+    pub cum_lo: Vec<Vec<Interval>>,
+    pub cum_hi: Vec<Vec<Interval>>,
     /// Weight enclosures per segment (copied from the signals).
     pub weights: Vec<Vec<Interval>>,
     /// `W`: upper bound on every weight.
@@ -39,26 +46,34 @@ impl CumulativeIntegrals {
         let mut nominal_times: Vec<f64> = s.times.iter().map(|d| d.nearest).collect();
         nominal_times.push(s.end.nearest);
         let m = s.weights.first().map_or(0, |r| r.len());
-        let mut cum = Vec::with_capacity(times.len());
-        let mut acc = vec![point(0.0); m];
-        cum.push(acc.clone());
         let mut w_max: f64 = 0.0;
-        for i in 0..s.weights.len() {
-            // Segment lengths are positive by validation; clamp the enclosure to ≥ 0.
-            let h = times[i + 1] - times[i];
-            let h = iv(h.inf().max(0.0), h.sup());
-            for e in 0..m {
-                let w = s.weights[i][e];
-                w_max = w_max.max(w.sup());
-                acc[e] = w.mul_add(h, acc[e]);
+        let mut tables = [
+            Vec::with_capacity(times.len()),
+            Vec::with_capacity(times.len()),
+        ];
+        for (side, table) in tables.iter_mut().enumerate() {
+            let mut acc = vec![point(0.0); m];
+            table.push(acc.clone());
+            for i in 0..s.weights.len() {
+                // Segment lengths are positive by validation; clamp the enclosure to ≥ 0.
+                let h = times[i + 1] - times[i];
+                let h = iv(h.inf().max(0.0), h.sup());
+                for e in 0..m {
+                    let w = s.weights[i][e];
+                    w_max = w_max.max(w.sup());
+                    let w = point(if side == 0 { w.inf() } else { w.sup() });
+                    acc[e] = w.mul_add(h, acc[e]);
+                }
+                table.push(acc.clone());
             }
-            cum.push(acc.clone());
         }
+        let [cum_lo, cum_hi] = tables;
         let period = s.periodic.then(|| times[times.len() - 1] - times[0]);
         CumulativeIntegrals {
             times,
             nominal_times,
-            cum,
+            cum_lo,
+            cum_hi,
             weights: s.weights.clone(),
             w_max,
             period,
@@ -71,10 +86,12 @@ impl CumulativeIntegrals {
         self.weights.len()
     }
 
-    /// Encloses `Cum_e(x)` for every true `x ∈ X` (enclosed). On a finite horizon `Cum` is
+    /// Encloses `Cum_e(x)` of the band's lower (`upper = false`) or upper signal for every
+    /// true `x ∈ X` (enclosed). On a finite horizon `Cum` is
     /// extended by constants outside `[t_0, t_N]` (still monotone and `W`-Lipschitz, so the
     /// widening argument holds); periodic signals wrap. Writes one enclosure per edge into `out`.
-    pub fn cum_at(&self, x: Interval, out: &mut [Interval]) {
+    pub fn cum_at(&self, upper: bool, x: Interval, out: &mut [Interval]) {
+        let cum = if upper { &self.cum_hi } else { &self.cum_lo };
         let n = self.segments();
         let (t0, tn) = (self.nominal_times[0], self.nominal_times[n]);
         let mut x = x;
@@ -118,17 +135,20 @@ impl CumulativeIntegrals {
         };
         let off = x - tj;
         for (e, o) in out.iter_mut().enumerate().take(self.edges) {
-            let mut v = self.weights[j][e].mul_add(off, self.cum[j][e]) + widen;
+            let w = self.weights[j][e];
+            let w = point(if upper { w.sup() } else { w.inf() });
+            let mut v = w.mul_add(off, cum[j][e]) + widen;
             if wraps != 0 {
-                v = v + point(wraps as f64) * self.cum[n][e];
+                v = v + point(wraps as f64) * cum[n][e];
             }
             *o = v;
         }
     }
 
     /// Encloses `∫_{t0}^{t0+T} w_e` for every true `t0 ∈ S` and true window `T ∈ T_iv`
-    /// (enclosed): lower end `Cum(S.inf + T.inf) − Cum(S.sup)`, upper end
-    /// `Cum(S.sup + T.sup) − Cum(S.inf)`, by monotonicity of `Cum`; clamped at ≥ 0.
+    /// and every signal in the band (enclosed): lower end `Cum_lo(S.inf + T.inf) − Cum_lo(S.sup)`,
+    /// upper end `Cum_hi(S.sup + T.sup) − Cum_hi(S.inf)`, by monotonicity of `Cum`; clamped
+    /// at ≥ 0.
     pub fn window_integral(&self, s: Interval, t: Interval, out: &mut [Interval]) {
         let m = self.edges;
         let mut a = vec![point(0.0); m];
@@ -137,10 +157,10 @@ impl CumulativeIntegrals {
         let mut d = vec![point(0.0); m];
         let lo_end = point(s.inf()) + point(t.inf());
         let hi_end = point(s.sup()) + point(t.sup());
-        self.cum_at(point(lo_end.inf()), &mut a);
-        self.cum_at(point(s.sup()), &mut b);
-        self.cum_at(point(hi_end.sup()), &mut c);
-        self.cum_at(point(s.inf()), &mut d);
+        self.cum_at(false, point(lo_end.inf()), &mut a);
+        self.cum_at(false, point(s.sup()), &mut b);
+        self.cum_at(true, point(hi_end.sup()), &mut c);
+        self.cum_at(true, point(s.inf()), &mut d);
         for e in 0..m {
             let lo = (a[e] - b[e]).inf().max(0.0);
             let hi = (c[e] - d[e]).sup().max(lo);
