@@ -84,7 +84,7 @@ thread_local! {
 /// Returns (and clears) the last illegal-argument report made on this thread, as
 /// `(routine name, argument number)`, e.g. `("DGEMM", 8)`.
 pub fn take_last_error() -> Option<(&'static str, i32)> {
-    LAST_ERROR.with(|c| c.take())
+    LAST_ERROR.try_with(|c| c.take()).ok().flatten()
 }
 
 /// Every routine this crate exports, as named in messages and [`call_count`].
@@ -107,18 +107,19 @@ pub fn call_count(name: &str) -> u64 {
     ROUTINES
         .iter()
         .position(|r| r.eq_ignore_ascii_case(name))
-        .map_or(0, |i| CALLS.with(|c| c[i].get()))
+        .map_or(0, |i| CALLS.try_with(|c| c[i].get()).unwrap_or(0))
 }
 
 fn count_call(name: &'static str) {
     if let Some(i) = ROUTINES.iter().position(|r| *r == name) {
-        CALLS.with(|c| c[i].set(c[i].get() + 1));
+        // try_with: a call from a thread-local destructor must not panic outside catch_unwind
+        let _ = CALLS.try_with(|c| c[i].set(c[i].get() + 1));
     }
 }
 
 /// The reference `XERBLA`, except that it returns instead of stopping the program.
 pub(crate) fn xerbla(name: &'static str, arg: i32) {
-    LAST_ERROR.with(|c| c.set(Some((name, arg))));
+    let _ = LAST_ERROR.try_with(|c| c.set(Some((name, arg))));
     let mut err = std::io::stderr();
     let _ = if arg == INTERNAL_ERROR {
         writeln!(
