@@ -12,6 +12,11 @@ use crate::model::network::{
     check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
 };
 use crate::model::{load_network, InputError, Network};
+use crate::optimize::lyapunov::{lyapunov_sdp, LyapunovResult};
+use crate::optimize::mu1::{mu1_program, Mu1Result};
+use crate::optimize::SolverSettings;
+use crate::rigor::pe::WindowProblem;
+use crate::rigor::transition::on_disagreement;
 use crate::rigor::window::CumulativeIntegrals;
 
 /// Exit codes (part of the contract).
@@ -32,6 +37,16 @@ pub struct CertifyArgs {
     pub window: Option<String>,
     pub tree: Option<Vec<String>>,
     pub out: Option<PathBuf>,
+    /// Run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
+    pub optimize: bool,
+}
+
+/// What `--optimize` found (the solver proposes; only proved numbers become claims).
+#[derive(Clone, Debug)]
+pub struct Optimized {
+    pub settings: SolverSettings,
+    pub mu1: Mu1Result,
+    pub lyapunov: LyapunovResult,
 }
 
 /// Where each choice came from, for the report.
@@ -40,6 +55,7 @@ pub struct Certified {
     pub network: Network,
     pub analysis: PaperAnalysis,
     pub transitions: TransitionRates,
+    pub optimized: Option<Optimized>,
     pub certificate: Certificate,
     pub tree_source: &'static str,
     pub window_source: &'static str,
@@ -94,15 +110,50 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
     let transitions = transition_rates(&net, &cum, &analysis);
-    let certificate = build_certificate(&net, &analysis, &transitions, &out);
+    let optimized = args
+        .optimize
+        .then(|| optimize(&net, &cum, &analysis, &transitions));
+    let certificate = build_certificate(&net, &analysis, &transitions, optimized.as_ref(), &out);
     Ok(Certified {
         network: net,
         analysis,
         transitions,
+        optimized,
         certificate,
         tree_source,
         window_source,
     })
+}
+
+/// Runs the μ₁ program and the Lyapunov SDP (Clarabel) and proves what they propose.
+fn optimize(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    analysis: &PaperAnalysis,
+    transitions: &TransitionRates,
+) -> Optimized {
+    let settings = SolverSettings::default();
+    let pb = WindowProblem {
+        cum,
+        coords: &analysis.coords,
+        window: analysis.window,
+    };
+    let mu1 = mu1_program(net, &pb, &settings);
+    let w = cum.period.unwrap_or(analysis.window);
+    let (grid, phi) = grid_transitions(net, cum, w);
+    let a: Vec<_> = phi.iter().map(on_disagreement).collect();
+    let lyapunov = lyapunov_sdp(
+        &a,
+        w,
+        grid.waits,
+        transitions.contraction.as_ref(),
+        &settings,
+    );
+    Optimized {
+        settings,
+        mu1,
+        lyapunov,
+    }
 }
 
 fn rate_key(a: &PaperAnalysis) -> f64 {

@@ -4,9 +4,13 @@
 //! (interval proofs), `bounds` (analysis that proposes and proves rates), `certificate`
 //! (format, writer, and the trusted checker), `report` (tables and plots).
 
-pub mod model;
-pub mod rigor;
+// Links the pure-Rust BLAS/LAPACK symbols Clarabel calls (see pecert-lapack).
+extern crate pecert_lapack;
+
+pub mod app;
 pub mod bounds;
 pub mod certificate;
-pub mod app;
+pub mod model;
+pub mod optimize;
 pub mod report;
+pub mod rigor;

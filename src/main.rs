@@ -38,6 +38,9 @@ enum Command {
         /// Where to write the certificate (JSON). Without it only the report is printed.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
+        #[arg(long)]
+        optimize: bool,
     },
     /// Re-prove every claim of the certificates from their inputs.
     Check {
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
             window,
             tree,
             out,
+            optimize,
         } => {
             let args = CertifyArgs {
                 network,
@@ -70,6 +74,7 @@ fn main() -> ExitCode {
                 window,
                 tree,
                 out: out.clone(),
+                optimize,
             };
             match app::certify(&args) {
                 Ok(c) => {

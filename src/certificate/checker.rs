@@ -315,6 +315,7 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     let contraction_claims = [
         ("rates.contraction", &cert.rates.contraction),
         ("rates.periodic", &cert.rates.periodic),
+        ("rates.lyapunov", &cert.rates.lyapunov),
     ];
     let any_transition =
         cert.rates.gramian.is_some() || contraction_claims.iter().any(|(_, x)| x.is_some());

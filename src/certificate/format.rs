@@ -159,6 +159,66 @@ pub struct RateClaims {
     /// Periodic signals: contraction of the monodromy in a metric `P` (near the Floquet rate).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub periodic: Option<RateClaim>,
+    /// Contraction over the grid windows in the metric `P` of the Lyapunov SDP (`--optimize`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov: Option<RateClaim>,
+}
+
+/// What the optimiser did (`--optimize`). Informational: no claim rests on it — whatever it
+/// proposed is proved in `pe` or `rates` or not claimed at all.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerReport {
+    /// e.g. `clarabel 0.11`.
+    pub solver: String,
+    pub settings: SolverSettingsRecord,
+    /// Every solve, in order, with its status.
+    pub runs: Vec<SolverRunRecord>,
+    /// The μ₁ program: the solver's value (an estimate), and the binding windows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu1: Option<Mu1Report>,
+}
+
+/// The solver settings used (a record: the format does not depend on the optimiser).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSettingsRecord {
+    pub max_iter: u32,
+    pub tol_gap_abs: f64,
+    pub tol_gap_rel: f64,
+    pub tol_feas: f64,
+}
+
+/// One solve: what, the solver's status in its own words, iterations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverRunRecord {
+    pub problem: String,
+    pub status: String,
+    pub iterations: u32,
+}
+
+/// Diagnostics of the μ₁ program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mu1Report {
+    /// The solver's optimum (floating point, not a bound; `pe.mu1` is the proved claim).
+    pub estimate: f64,
+    /// Windows in the program (near-binding breakpoints).
+    pub windows: usize,
+    /// Binding windows, by dual weight.
+    pub bottlenecks: Vec<BottleneckReport>,
+}
+
+/// A binding window of the μ₁ program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BottleneckReport {
+    pub start: f64,
+    pub end: f64,
+    pub weight: f64,
+    /// Tree edges carrying the least-excited direction, with their share of it.
+    pub weakest_edges: Vec<(String, f64)>,
 }
 
 impl Limits {
@@ -183,6 +243,8 @@ pub struct Certificate {
     pub rates: RateClaims,
     #[serde(default, skip_serializing_if = "Limits::is_empty")]
     pub limit: Limits,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimizer: Option<OptimizerReport>,
     /// Plain-language remarks (e.g. why no rate is claimed). Not claims.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,

@@ -2,13 +2,15 @@
 
 use std::path::{Component, Path, PathBuf};
 
+use crate::app::Optimized;
 use crate::bounds::transition::{ContractionRate, TransitionRates};
 use crate::bounds::PaperAnalysis;
 use crate::model::Network;
 
 use super::format::{
-    Assumptions, Bound, Certificate, ContractionWitness, Estimate, GramianWitness, InputRef,
-    LambdaClaims, Limits, PeClaims, RateClaim, RateClaims, Witness, WitnessedBound, SCHEMA,
+    Assumptions, BottleneckReport, Bound, Certificate, ContractionWitness, Estimate,
+    GramianWitness, InputRef, LambdaClaims, Limits, Mu1Report, OptimizerReport, PeClaims,
+    RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
 };
 
 /// What a certificate states for the analysis of `net`, to be written at `out`.
@@ -16,6 +18,7 @@ pub fn build_certificate(
     net: &Network,
     analysis: &PaperAnalysis,
     extra: &TransitionRates,
+    optimized: Option<&Optimized>,
     out: &Path,
 ) -> Certificate {
     let base = out.parent().unwrap_or(Path::new("."));
@@ -133,6 +136,45 @@ pub fn build_certificate(
         .periodic
         .as_ref()
         .map(|c| contraction_claim("periodic", c, 1));
+    let lyapunov = optimized
+        .and_then(|o| o.lyapunov.rate.as_ref())
+        .map(|c| contraction_claim("lyapunov", c, windows));
+    let optimizer = optimized.map(|o| {
+        let mut runs = vec![&o.mu1.run];
+        runs.extend(&o.lyapunov.runs);
+        OptimizerReport {
+            solver: "clarabel 0.11".to_string(),
+            settings: SolverSettingsRecord {
+                max_iter: o.settings.max_iter,
+                tol_gap_abs: o.settings.tol_gap_abs,
+                tol_gap_rel: o.settings.tol_gap_rel,
+                tol_feas: o.settings.tol_feas,
+            },
+            runs: runs
+                .into_iter()
+                .map(|r| SolverRunRecord {
+                    problem: r.problem.clone(),
+                    status: r.status.clone(),
+                    iterations: r.iterations,
+                })
+                .collect(),
+            mu1: o.mu1.value.map(|estimate| Mu1Report {
+                estimate,
+                windows: o.mu1.windows,
+                bottlenecks: o
+                    .mu1
+                    .bottlenecks
+                    .iter()
+                    .map(|b| BottleneckReport {
+                        start: b.start,
+                        end: b.end,
+                        weight: b.weight,
+                        weakest_edges: b.weakest.clone(),
+                    })
+                    .collect(),
+            }),
+        }
+    });
     let floquet = extra.floquet.map(|f| Estimate {
         estimate: f,
         note: "floating-point estimate, not a bound: −ln ρ(M_τ restricted to 1⊥)/τ; no valid \
@@ -174,8 +216,10 @@ pub fn build_certificate(
             gramian,
             contraction,
             periodic,
+            lyapunov,
         },
         limit: Limits { floquet },
+        optimizer,
         notes,
     }
 }

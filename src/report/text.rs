@@ -155,6 +155,15 @@ pub fn certify_text(c: &Certified) -> String {
                 .map(|r| (r.rate.inf(), r.constant.sup())),
         );
     }
+    if let Some(o) = &c.optimized {
+        row(
+            "lyapunov",
+            o.lyapunov
+                .rate
+                .as_ref()
+                .map(|r| (r.rate.inf(), r.constant.sup())),
+        );
+    }
     if let Some(f) = floquet {
         let _ = writeln!(
             o,
@@ -163,6 +172,55 @@ pub fn certify_text(c: &Certified) -> String {
             format!("≈ {}", sig_down(f)),
             "(estimate)",
             "1"
+        );
+    }
+    if let Some(opt) = &c.optimized {
+        let _ = writeln!(o);
+        let m = &opt.mu1;
+        match (m.value, m.proved) {
+            (Some(v), Some(pr)) => {
+                let _ = writeln!(
+                    o,
+                    "μ₁ program  {} windows, solver {} ({} iterations): μ₁ ≈ {v}, proved ≥ {}",
+                    m.windows,
+                    m.run.status,
+                    m.run.iterations,
+                    sig_down(pr)
+                );
+            }
+            _ => {
+                let _ = writeln!(o, "μ₁ program  solver {}: no value", m.run.status);
+            }
+        }
+        for b in &m.bottlenecks {
+            let edges: Vec<String> = b
+                .weakest
+                .iter()
+                .map(|(e, s)| format!("{e} ({:.0}%)", 100.0 * s))
+                .collect();
+            let _ = writeln!(
+                o,
+                "  bottleneck [{:.6}, {:.6}]  weight {:.3}  weakest tree edges {}",
+                b.start,
+                b.end,
+                b.weight,
+                edges.join(", ")
+            );
+        }
+        let l = &opt.lyapunov;
+        let failed = l
+            .runs
+            .iter()
+            .filter(|r| r.status != "Solved" && r.status != "AlmostSolved")
+            .count();
+        let _ = writeln!(
+            o,
+            "Lyapunov SDP {} solves ({} not solved: infeasible ρ or solver status){}",
+            l.runs.len(),
+            failed,
+            l.rho_feasible.map_or(String::new(), |r| format!(
+                ", smallest feasible ρ ≈ {r:.6e}"
+            ))
         );
     }
     o

@@ -1,0 +1,229 @@
+//! The Lyapunov-decrease SDP: the best quadratic metric `P` for the grid-window transitions.
+//!
+//! In the coordinates `z` of `1⊥` (`δ = [I; −1ᵀ]z`, `‖δ‖² = zᵀG₀z`), for a fixed `ρ`:
+//!
+//! `min κ` s.t. `P ⪰ G₀`, `κG₀ − P ⪰ 0`, `ρ²P − A_jᵀPA_j ⪰ ερ²G₀` for every window `j`.
+//!
+//! The smallest feasible `ρ` is found by bisection on `ln ρ` between the largest spectral
+//! radius of the `A_j` (no common metric does better) and the Euclidean contraction factor
+//! (`P = G₀` is feasible there). The solver's `P` is then re-proved by the interval layer
+//! (`ρ²P − AᵀPA ≻ 0`, `c₁G₀ ≺ P ≺ c₂G₀`); only a proved metric becomes a claim.
+//!
+//! Cost: each solve has `d = m(m+1)/2 + 1` variables (`m = n − 1`) and `J + 2` PSD blocks of
+//! size `m`; interior-point work grows like `J·m⁶` for dense blocks, times ~30 bisection steps.
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use crate::bounds::transition::ContractionRate;
+use crate::rigor::matrix::IMatrix;
+use crate::rigor::rates::contraction_rate;
+use crate::rigor::transition::{euclidean_metric, prove_sandwich, prove_step};
+
+use super::lmi::{solve, Block, Problem, SolverRun, SolverSettings};
+
+/// Result of the Lyapunov SDP: the solver runs, and the proved rate if any.
+#[derive(Clone, Debug)]
+pub struct LyapunovResult {
+    pub runs: Vec<SolverRun>,
+    /// Smallest `ρ` the solver found feasible (unproved).
+    pub rho_feasible: Option<f64>,
+    pub rate: Option<ContractionRate>,
+}
+
+/// Basis matrix `E_k` of symmetric `m × m` matrices, `k` over the upper triangle.
+fn basis(m: usize) -> Vec<DMatrix<f64>> {
+    let mut out = Vec::with_capacity(m * (m + 1) / 2);
+    for c in 0..m {
+        for r in 0..=c {
+            let mut e = DMatrix::zeros(m, m);
+            e[(r, c)] = 1.0;
+            e[(c, r)] = 1.0;
+            out.push(e);
+        }
+    }
+    out
+}
+
+fn problem(a: &[DMatrix<f64>], g0: &DMatrix<f64>, rho: f64, eps: f64) -> Problem {
+    let m = g0.nrows();
+    let es = basis(m);
+    let d = es.len();
+    let zero = || DMatrix::<f64>::zeros(m, m);
+    let mut blocks = Vec::with_capacity(a.len() + 2);
+    // P − G₀ ⪰ 0
+    blocks.push(Block {
+        f0: -g0.clone(),
+        f: es.iter().map(|e| Some(e.clone())).chain([None]).collect(),
+    });
+    // κG₀ − P ⪰ 0
+    blocks.push(Block {
+        f0: zero(),
+        f: es
+            .iter()
+            .map(|e| Some(-e.clone()))
+            .chain([Some(g0.clone())])
+            .collect(),
+    });
+    for aj in a {
+        blocks.push(Block {
+            f0: -g0 * (eps * rho * rho),
+            f: es
+                .iter()
+                .map(|e| Some(e * (rho * rho) - aj.transpose() * e * aj))
+                .chain([None])
+                .collect(),
+        });
+    }
+    let mut c = vec![0.0; d + 1];
+    c[d] = 1.0;
+    Problem {
+        c,
+        rows: vec![],
+        blocks,
+    }
+}
+
+fn metric_from(x: &[f64], m: usize) -> DMatrix<f64> {
+    let es = basis(m);
+    let mut p = DMatrix::zeros(m, m);
+    for (xi, e) in x.iter().zip(&es) {
+        p += e * *xi;
+    }
+    p
+}
+
+/// Generalised eigenvalues of `(X, G)`, `G ≻ 0`, ascending (floats).
+fn gen_eigs(x: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
+    let l = g.clone().cholesky().expect("G₀ ≻ 0").l();
+    let li = l.try_inverse().expect("invertible");
+    let s = &li * x * li.transpose();
+    let s = (&s + s.transpose()) * 0.5;
+    let mut v: Vec<f64> = SymmetricEigen::new(s).eigenvalues.iter().copied().collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// Solves the Lyapunov SDP for the window maps `a` (enclosures on `1⊥`) of length `window`.
+/// `euclidean` is the proved `P = G₀` contraction, the fallback and the bisection's top.
+pub fn lyapunov_sdp(
+    a: &[IMatrix],
+    window: inari::Interval,
+    waits: u32,
+    euclidean: Option<&ContractionRate>,
+    settings: &SolverSettings,
+) -> LyapunovResult {
+    let mut runs = Vec::new();
+    let Some(first) = a.first() else {
+        return LyapunovResult {
+            runs,
+            rho_feasible: None,
+            rate: None,
+        };
+    };
+    let m = first.rows();
+    let g0i = euclidean_metric(m + 1);
+    let g0 = g0i.mid();
+    let af: Vec<DMatrix<f64>> = a.iter().map(|x| x.mid()).collect();
+    let spectral = af
+        .iter()
+        .map(|x| {
+            x.complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    let hi0 = euclidean.map_or(0.999_999, |e| e.rho);
+    if !(spectral > 0.0 && spectral < hi0) {
+        return LyapunovResult {
+            runs,
+            rho_feasible: None,
+            rate: None,
+        };
+    }
+    let eps = 1e-7;
+    let kappa_max = 1e8;
+    let feasible = |rho: f64, runs: &mut Vec<SolverRun>| -> Option<Vec<f64>> {
+        let out = solve(
+            &problem(&af, &g0, rho, eps),
+            settings,
+            &format!("lyapunov ρ = {rho:.6e}"),
+        );
+        runs.push(out.run.clone());
+        out.x.filter(|x| x[x.len() - 1] <= kappa_max)
+    };
+    // Bisection on ln ρ: lo infeasible (or the spectral bound), hi feasible.
+    let (mut lo, mut hi) = (spectral.ln(), hi0.ln());
+    let mut best = feasible(hi0, &mut runs).map(|x| (hi0, x));
+    for _ in 0..30 {
+        if hi - lo < 1e-4 * hi.abs() {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        match feasible(mid.exp(), &mut runs) {
+            Some(x) => {
+                hi = mid;
+                best = Some((mid.exp(), x));
+            }
+            None => lo = mid,
+        }
+    }
+    let Some((rho_f, x)) = best else {
+        return LyapunovResult {
+            runs,
+            rho_feasible: None,
+            rate: None,
+        };
+    };
+    // Prove: P from the solver, c₁/c₂ from its generalised eigenvalues, ρ backing off.
+    let p = metric_from(&x[..x.len() - 1], m);
+    let p = (&p + p.transpose()) * 0.5;
+    let ge = gen_eigs(&p, &g0);
+    let (c1, c2) = (ge[0] * (1.0 - 1e-9), ge[ge.len() - 1] * (1.0 + 1e-9));
+    let pi = IMatrix::from_f64(&p);
+    let mut rate = None;
+    if c1 > 0.0 && prove_sandwich(&pi, &g0i, c1, c2) {
+        let est = af
+            .iter()
+            .map(|aj| {
+                gen_eigs(&(aj.transpose() * &p * aj), &p)
+                    .last()
+                    .copied()
+                    .unwrap_or(1.0)
+            })
+            .fold(0.0, f64::max)
+            .sqrt();
+        let mut f = 1e-12;
+        for _ in 0..20 {
+            let rho = est * (1.0 + f);
+            if rho >= 1.0 {
+                break;
+            }
+            if a.iter().all(|aj| prove_step(aj, &pi, rho)) {
+                let (r, c) = contraction_rate(rho, c1, c2, window, waits);
+                rate = Some(ContractionRate {
+                    rho,
+                    metric: Some(p.clone()),
+                    c1,
+                    c2,
+                    window,
+                    rate: r,
+                    constant: c,
+                });
+                break;
+            }
+            f *= 4.0;
+        }
+    }
+    // Never worse than the Euclidean metric, which is a feasible point of the same problem.
+    if let Some(e) = euclidean {
+        if rate.as_ref().is_none_or(|r| r.rate.inf() < e.rate.inf()) {
+            rate = Some(e.clone());
+        }
+    }
+    LyapunovResult {
+        runs,
+        rho_feasible: Some(rho_f),
+        rate,
+    }
+}
