@@ -2,6 +2,7 @@
 //! with the interval layer. This layer proposes in floating point and keeps only what
 //! [`crate::rigor`] proves.
 
+pub mod chain;
 pub mod choice;
 pub mod paper;
 pub mod pe;
