@@ -199,3 +199,108 @@ pub fn check(paths: &[PathBuf]) -> (String, i32) {
     }
     (out, code)
 }
+
+/// Options of `pecert simulate`.
+#[derive(Clone, Debug, Default)]
+pub struct SimulateArgs {
+    pub network: PathBuf,
+    /// Initial first coordinates, comma-separated, one per agent.
+    pub x0: String,
+    /// Initial second coordinates (2-D positions), comma-separated.
+    pub y0: Option<String>,
+    /// Last output time.
+    pub until: String,
+    /// Gain k (overrides the network file), as for `certify`.
+    pub gain: Option<String>,
+    /// Where to write the SVG plot.
+    pub plot: Option<PathBuf>,
+    /// Where to write the CSV trace.
+    pub csv: Option<PathBuf>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// What `pecert simulate` did.
+#[derive(Clone, Debug)]
+pub struct Simulated {
+    pub certified: Certified,
+    pub spec: crate::report::simulate::SimSpec,
+    pub trace: crate::report::simulate::Trace,
+    pub checks: Vec<crate::report::simulate::EnvelopeCheck>,
+    /// The summary `pecert simulate` prints, and its `--json` form.
+    pub text: String,
+    pub json: serde_json::Value,
+    /// [`exit::OK`] when every envelope held at every output time, else [`exit::REFUSED`]
+    /// (a certified envelope below an exact simulation is a soundness bug).
+    pub code: i32,
+}
+
+/// Certifies the network, propagates the held dynamics exactly from `x0` (and `y0`) to
+/// `until`, checks every certified envelope at every output time, and writes the plot and the
+/// CSV trace if asked. Bad arguments or unwritable files are [`InputError`]s (exit 2).
+pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
+    use crate::report::progress::{enabled, Bar, Spinner};
+    use crate::report::simulate as sim;
+    let show = enabled(args.quiet);
+    // Validate the arguments against the network before the (possibly long) certification.
+    let until = parse_override(&args.until, "--until")?.nearest;
+    let net = load_network(&args.network)?;
+    let n = net.graph.n();
+    let x0 = sim::parse_state(&args.x0, n, "--x0")?;
+    let y0 = match &args.y0 {
+        Some(y) => Some(sim::parse_state(y, n, "--y0")?),
+        None => None,
+    };
+    sim::check_until(&net, until)?;
+    let certified = {
+        let _spinner = Spinner::new("certifying the envelopes", show);
+        certify(&CertifyArgs {
+            network: args.network.clone(),
+            gain: args.gain.clone(),
+            ..Default::default()
+        })?
+    };
+    let net = &certified.network;
+    let spec = sim::SimSpec {
+        gain: net.gain.nearest,
+        x0,
+        y0,
+        until,
+    };
+    let t0 = net.signals.times[0].nearest;
+    let span = (until - t0).max(f64::MIN_POSITIVE);
+    let mut bar = Bar::new("simulating", 1000, show);
+    let trace = sim::propagate(net, &certified.analysis.coords.tree, &spec, &mut |t| {
+        bar.set(((t - t0) / span * 1000.0) as u64)
+    })?;
+    bar.finish();
+    let envs = sim::envelopes(&certified);
+    let checks = sim::check_envelopes(&trace, &envs);
+    let written = sim::Written {
+        plot: args.plot.clone(),
+        csv: args.csv.clone(),
+    };
+    if let Some(p) = &args.csv {
+        sim::write_output(p, &sim::trace_csv(&trace), "CSV trace")?;
+    }
+    if let Some(p) = &args.plot {
+        let svg = sim::simulation_svg(net, &spec, &trace, &envs);
+        sim::write_output(p, &svg, "plot")?;
+    }
+    let text = sim::summary_text(net, &spec, &trace, &checks, &written);
+    let json = sim::summary_json(net, &spec, &trace, &checks, &written);
+    let code = if checks.iter().all(|c| c.held) {
+        exit::OK
+    } else {
+        exit::REFUSED
+    };
+    Ok(Simulated {
+        certified,
+        spec,
+        trace,
+        checks,
+        text,
+        json,
+        code,
+    })
+}

@@ -48,9 +48,38 @@ enum Command {
         #[arg(required = true)]
         certificates: Vec<PathBuf>,
     },
+    /// Propagate the held dynamics exactly and check them against every certified envelope.
+    Simulate {
+        /// The network file (network.toml).
+        network: PathBuf,
+        /// Initial state, one value per agent, comma-separated (e.g. `--x0 0.1,0.1,0.77,0.8`).
+        #[arg(long, allow_hyphen_values = true)]
+        x0: String,
+        /// Initial second coordinates, for 2-D positions (each coordinate evolves alike).
+        #[arg(long, allow_hyphen_values = true)]
+        y0: Option<String>,
+        /// Simulate until this time (at most t_N for a finite horizon).
+        #[arg(long, allow_hyphen_values = true)]
+        until: String,
+        /// Gain k (overrides the network file).
+        #[arg(long, allow_negative_numbers = true)]
+        gain: Option<String>,
+        /// Write an SVG plot: the agents, and the norms under every certified envelope.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write the trace as CSV (`t,x1..xn[,y1..yn]`, one row per output time).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Write a fixture's input files.
     Fixture {
-        /// Which fixture: `paper`.
+        /// Which fixture: `paper`, `switching` or `finite-log`.
         which: String,
         /// Folder to write network.toml and weights.csv into.
         dir: PathBuf,
@@ -110,6 +139,51 @@ fn main() -> ExitCode {
             print!("{text}");
             code
         }
+        Command::Simulate {
+            network,
+            x0,
+            y0,
+            until,
+            gain,
+            plot,
+            csv,
+            json,
+            quiet,
+        } => {
+            let args = app::SimulateArgs {
+                network,
+                x0,
+                y0,
+                until,
+                gain,
+                plot,
+                csv,
+                quiet,
+            };
+            match app::simulate(&args) {
+                Ok(s) => {
+                    if json {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&s.json).expect("JSON summary")
+                        );
+                    } else {
+                        print!("{}", s.text);
+                    }
+                    if s.code != exit::OK {
+                        eprintln!(
+                            "pecert: SOUNDNESS BUG: a certified envelope lies below the exact \
+                             simulation (see the summary); please report it"
+                        );
+                    }
+                    s.code
+                }
+                Err(e) => {
+                    eprintln!("pecert: {e}");
+                    exit::BAD_INPUT
+                }
+            }
+        }
         Command::Fixture { which, dir } => match which.as_str() {
             "paper" => match pecert::model::fixture::write_paper_fixture(&dir) {
                 Ok(()) => {
@@ -121,8 +195,27 @@ fn main() -> ExitCode {
                     exit::BAD_INPUT
                 }
             },
+            "switching" | "finite-log" => {
+                let res = if which == "switching" {
+                    pecert::model::fixture::write_switching_fixture(&dir)
+                } else {
+                    pecert::model::fixture::write_finite_log_fixture(&dir)
+                };
+                match res {
+                    Ok(()) => {
+                        println!("wrote {}/network.toml and weights.csv", dir.display());
+                        exit::OK
+                    }
+                    Err(e) => {
+                        eprintln!("pecert: {}: {e}", dir.display());
+                        exit::BAD_INPUT
+                    }
+                }
+            }
             other => {
-                eprintln!("pecert: unknown fixture `{other}` (known: paper)");
+                eprintln!(
+                    "pecert: unknown fixture `{other}` (known: paper, switching, finite-log)"
+                );
                 exit::BAD_INPUT
             }
         },

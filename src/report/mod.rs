@@ -1,3 +1,6 @@
 //! What a person reads: text tables now; plots and simulation traces later.
 
+pub mod plot;
+pub mod progress;
+pub mod simulate;
 pub mod text;

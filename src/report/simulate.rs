@@ -1,0 +1,886 @@
+//! Exact propagation of the held dynamics `ẋ = −k L(t) x` in floating point, for `pecert
+//! simulate`: on held segment `i` the transition is `exp(−k h_i L_i)`, computed from the
+//! symmetric eigen-decomposition `L_i = V Λ Vᵀ` as `V e^{−k h_i Λ} Vᵀ` (no ODE tolerance).
+//!
+//! A simulation is not a claim: everything here is `f64` and uses the nominal weights (the
+//! midpoint of an uncertainty band), which lie inside every band the certificates cover. It
+//! is the independent witness the envelopes are drawn against: every certified envelope must
+//! lie above the simulated norm at every output time (up to the simulation's own rounding,
+//! [`REL_TOL`]); one that does not is a soundness bug.
+//!
+//! Accuracy: the state is kept as its mean (conserved exactly by the dynamics) plus the
+//! disagreement `δ`, which is propagated and re-centred after every segment. Rounding then
+//! stays relative to `‖δ‖` however small it becomes, so the norms on the log axis are right to
+//! many digits even after `δ` has decayed by 10⁻³⁰.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+use crate::app::Certified;
+use crate::model::network::COMMAND_LINE;
+use crate::model::{InputError, Network};
+
+/// Relative tolerance of the envelope check: the float simulation's own rounding (≈ n·10⁻¹⁶
+/// per segment, relative to `‖δ‖`) stays far below this for any horizon a plot can show.
+pub const REL_TOL: f64 = 1e-8;
+
+/// What to simulate.
+#[derive(Clone, Debug)]
+pub struct SimSpec {
+    /// Gain `k`.
+    pub gain: f64,
+    /// Initial state (first coordinate), one value per agent.
+    pub x0: Vec<f64>,
+    /// Initial second coordinate (2-D positions), if any.
+    pub y0: Option<Vec<f64>>,
+    /// Last output time.
+    pub until: f64,
+}
+
+/// The simulated trajectory at the output times: `t_0`, every sample time after it (repeated
+/// period after period for periodic signals) before `until`, and `until`.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    /// Number of agents.
+    pub n: usize,
+    /// Output times, increasing; the first is `t_0`, the last is `until`.
+    pub times: Vec<f64>,
+    /// `x[j]`: the first coordinate of every agent at `times[j]`.
+    pub x: Vec<Vec<f64>>,
+    /// `y[j]`: the second coordinate, when `y0` was given.
+    pub y: Option<Vec<Vec<f64>>>,
+    /// Mean of each coordinate (conserved): `[x̄]` or `[x̄, ȳ]`.
+    pub mean: Vec<f64>,
+    /// `‖δ(t)‖₂` over all coordinates, `δ = x − mean(x)·1`.
+    pub disagreement: Vec<f64>,
+    /// `‖x_T(t)‖₂` over all coordinates, `x_T = D_Tᵀx` the tree-edge states.
+    pub tree_norm: Vec<f64>,
+    /// The tree (edge indices) of `x_T`.
+    pub tree: Vec<usize>,
+    /// Number of held segments propagated (including a partial last one).
+    pub segments: usize,
+}
+
+/// Parses a comma-separated list of `n` finite numbers given to `flag` on the command line.
+pub fn parse_state(text: &str, n: usize, flag: &str) -> Result<Vec<f64>, InputError> {
+    let cells: Vec<&str> = text.split(',').map(str::trim).collect();
+    if cells.len() != n {
+        return Err(InputError::field(
+            COMMAND_LINE,
+            flag,
+            None,
+            format!(
+                "expected {n} comma-separated values (one per agent), found {}",
+                cells.len()
+            ),
+        ));
+    }
+    cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| match c.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(InputError::field(
+                COMMAND_LINE,
+                flag,
+                None,
+                format!("value {} `{c}` is not a finite number", i + 1),
+            )),
+        })
+        .collect()
+}
+
+/// Checks that `until` is a valid end of a simulation of `net`: not before `t_0`, and not
+/// after `t_N` for a finite horizon (the signals say nothing beyond it).
+pub fn check_until(net: &Network, until: f64) -> Result<(), InputError> {
+    let s = &net.signals;
+    let t0 = s.times[0].nearest;
+    if !until.is_finite() || until < t0 {
+        return Err(InputError::field(
+            COMMAND_LINE,
+            "--until",
+            None,
+            format!(
+                "the simulation starts at t_0 = {t0}; --until must not be earlier, found {until}"
+            ),
+        ));
+    }
+    if !s.periodic && until > s.end.nearest {
+        return Err(InputError::field(
+            COMMAND_LINE,
+            "--until",
+            None,
+            format!(
+                "{until} is beyond the finite horizon t_N = {} of the signals (periodic = \
+                 false): nothing is known about the weights after t_N",
+                s.end.nearest
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// One held segment: its Laplacian's eigen-decomposition (`None`: no active edge, `L = 0`).
+struct Segment {
+    eig: Option<(DMatrix<f64>, DVector<f64>)>,
+    /// Cached `exp(−k h L)` for the full segment length `h`.
+    full: Option<DMatrix<f64>>,
+    h: f64,
+}
+
+impl Segment {
+    fn new(net: &Network, i: usize, h: f64) -> Segment {
+        let n = net.graph.n();
+        let w = &net.signals.nominal[i];
+        let eig = w.iter().any(|&x| x != 0.0).then(|| {
+            let mut l = DMatrix::<f64>::zeros(n, n);
+            for (e, ed) in net.graph.edges.iter().enumerate() {
+                let (a, b) = (ed.head, ed.tail);
+                l[(a, a)] += w[e];
+                l[(b, b)] += w[e];
+                l[(a, b)] -= w[e];
+                l[(b, a)] -= w[e];
+            }
+            let se = SymmetricEigen::new(l);
+            (se.eigenvectors, se.eigenvalues)
+        });
+        Segment { eig, full: None, h }
+    }
+
+    /// `exp(−k s L)` (`None`: the identity).
+    fn transition(&self, k: f64, s: f64) -> Option<DMatrix<f64>> {
+        let (v, lam) = self.eig.as_ref()?;
+        let d = lam.map(|l| (-k * s * l).exp());
+        let mut vd = v.clone();
+        for (c, &dc) in d.iter().enumerate() {
+            vd.column_mut(c).scale_mut(dc);
+        }
+        Some(vd * v.transpose())
+    }
+}
+
+/// Propagates the held dynamics exactly (see the module docs). `on_progress` is called with
+/// the current time after every segment.
+pub fn propagate(
+    net: &Network,
+    tree: &[usize],
+    spec: &SimSpec,
+    on_progress: &mut dyn FnMut(f64),
+) -> Result<Trace, InputError> {
+    let n = net.graph.n();
+    check_until(net, spec.until)?;
+    if spec.x0.len() != n || spec.y0.as_ref().is_some_and(|y| y.len() != n) {
+        return Err(InputError::field(
+            COMMAND_LINE,
+            "--x0",
+            None,
+            format!("expected one initial value per agent ({n})"),
+        ));
+    }
+    let s = &net.signals;
+    let big_n = s.len();
+    let t0 = s.times[0].nearest;
+    let tau = s.end.nearest - t0;
+    let k = spec.gain;
+    // Sample times and segment lengths (from the nominal times, the same in every period).
+    let times: Vec<f64> = s.times.iter().map(|d| d.nearest).collect();
+    let lengths: Vec<f64> = (0..big_n)
+        .map(|i| {
+            let next = if i + 1 < big_n {
+                times[i + 1]
+            } else {
+                s.end.nearest
+            };
+            next - times[i]
+        })
+        .collect();
+    // Cache full-segment transitions unless that would take a lot of memory.
+    let cache = big_n.saturating_mul(n * n) <= 20_000_000;
+    let mut segs: Vec<Option<Segment>> = (0..big_n).map(|_| None).collect();
+
+    let mut copies: Vec<Vec<f64>> = vec![spec.x0.clone()];
+    if let Some(y) = &spec.y0 {
+        copies.push(y.clone());
+    }
+    let mean: Vec<f64> = copies
+        .iter()
+        .map(|c| c.iter().sum::<f64>() / n as f64)
+        .collect();
+    let mut delta: Vec<DVector<f64>> = copies
+        .iter()
+        .zip(&mean)
+        .map(|(c, m)| DVector::from_iterator(n, c.iter().map(|v| v - m)))
+        .collect();
+
+    let mut trace = Trace {
+        n,
+        times: Vec::new(),
+        x: Vec::new(),
+        y: spec.y0.as_ref().map(|_| Vec::new()),
+        mean: mean.clone(),
+        disagreement: Vec::new(),
+        tree_norm: Vec::new(),
+        tree: tree.to_vec(),
+        segments: 0,
+    };
+    let record = |trace: &mut Trace, t: f64, delta: &[DVector<f64>]| {
+        trace.times.push(t);
+        let pos = |c: usize| -> Vec<f64> { delta[c].iter().map(|d| d + mean[c]).collect() };
+        trace.x.push(pos(0));
+        if let Some(y) = trace.y.as_mut() {
+            y.push(pos(1));
+        }
+        let dis: f64 = delta.iter().map(|d| d.norm_squared()).sum();
+        let tn: f64 = delta
+            .iter()
+            .map(|d| {
+                tree.iter()
+                    .map(|&e| {
+                        let ed = &net.graph.edges[e];
+                        let v = d[ed.head] - d[ed.tail];
+                        v * v
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
+        trace.disagreement.push(dis.sqrt());
+        trace.tree_norm.push(tn.sqrt());
+    };
+    record(&mut trace, t0, &delta);
+    // The first row is the initial state as given (mean + δ may differ in the last bit).
+    trace.x[0] = spec.x0.clone();
+    if let (Some(y), Some(y0)) = (trace.y.as_mut(), &spec.y0) {
+        y[0] = y0.clone();
+    }
+    if spec.until == t0 {
+        return Ok(trace);
+    }
+    // An output time within this distance of `until` is taken as `until` itself, so the last
+    // row is at `until` without a sliver of a segment before it.
+    let snap = 1e-12 * spec.until.abs().max(tau.abs()).max(1.0);
+    let mut period = 0u64;
+    'outer: loop {
+        let base = period as f64 * tau;
+        for i in 0..big_n {
+            let start = times[i] + base;
+            let end = if i + 1 < big_n {
+                times[i + 1] + base
+            } else {
+                t0 + (period + 1) as f64 * tau
+            };
+            let seg = segs[i].get_or_insert_with(|| Segment::new(net, i, lengths[i]));
+            let last = end >= spec.until - snap;
+            let phi = if last && end > spec.until + snap {
+                seg.transition(k, spec.until - start)
+            } else if cache {
+                if seg.full.is_none() {
+                    seg.full = seg.transition(k, seg.h);
+                }
+                seg.full.clone()
+            } else {
+                seg.transition(k, seg.h)
+            };
+            if let Some(phi) = phi {
+                for d in delta.iter_mut() {
+                    let mut nd = &phi * &*d;
+                    let m = nd.sum() / n as f64;
+                    nd.add_scalar_mut(-m);
+                    *d = nd;
+                }
+            }
+            trace.segments += 1;
+            if !cache {
+                segs[i] = None;
+            }
+            if last {
+                record(&mut trace, spec.until, &delta);
+                on_progress(spec.until);
+                break 'outer;
+            }
+            record(&mut trace, end, &delta);
+            on_progress(end);
+        }
+        if !s.periodic {
+            // A finite horizon ends at t_N; `check_until` guarantees until ≤ t_N.
+            break;
+        }
+        period += 1;
+    }
+    Ok(trace)
+}
+
+/// Which norm an envelope bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Norm {
+    /// `‖x_T‖₂`, the tree-edge states (the paper's theorem).
+    TreeEdges,
+    /// `‖δ‖₂`, the disagreement (the transition-based rates).
+    Disagreement,
+}
+
+impl Norm {
+    pub fn key(self) -> &'static str {
+        match self {
+            Norm::TreeEdges => "tree_edges",
+            Norm::Disagreement => "disagreement",
+        }
+    }
+    /// The norm at time `t`, e.g. `‖x_T(t)‖₂`.
+    pub fn at(self, t: &str) -> String {
+        match self {
+            Norm::TreeEdges => format!("‖x_T({t})‖₂"),
+            Norm::Disagreement => format!("‖δ({t})‖₂"),
+        }
+    }
+}
+
+/// A certified envelope `‖·(t)‖₂ ≤ C e^{−r(t−t₀)} ‖·(t₀)‖₂`, with the proved lower end of the
+/// rate and the proved upper end of the constant.
+#[derive(Clone, Debug)]
+pub struct Envelope {
+    /// The certificate's name of the claim: `paper`, `gramian`, `contraction`, `periodic`, …
+    pub name: String,
+    pub norm: Norm,
+    pub rate: f64,
+    pub constant: f64,
+}
+
+impl Envelope {
+    /// The bound at `t` for a trajectory starting at `t0` with norm `n0`.
+    pub fn bound(&self, t0: f64, n0: f64, t: f64) -> f64 {
+        self.constant * (-self.rate * (t - t0)).exp() * n0
+    }
+}
+
+/// Every envelope the certificate claims, whichever are present (`paper`, `gramian`,
+/// `contraction`, `periodic`, …): read from the certificate's rate claims themselves, so a new
+/// kind of claim is drawn without changes here. Each claim's statement says which norm it
+/// bounds (`‖x_T(t)‖₂ ≤ …` or `‖δ(t)‖₂ ≤ …`); the rate is its proved lower end and the
+/// constant its proved upper end.
+pub fn envelopes(c: &Certified) -> Vec<Envelope> {
+    let Ok(serde_json::Value::Object(rates)) = serde_json::to_value(&c.certificate.rates) else {
+        return Vec::new();
+    };
+    let mut out: Vec<Envelope> = rates
+        .iter()
+        .filter_map(|(name, claim)| {
+            let statement = claim.get("statement")?.as_str()?;
+            let norm = if statement.starts_with("‖x_T(t)‖₂") {
+                Norm::TreeEdges
+            } else if statement.starts_with("‖δ(t)‖₂") {
+                Norm::Disagreement
+            } else {
+                return None;
+            };
+            Some(Envelope {
+                name: name.clone(),
+                norm,
+                rate: claim.get("lower")?.as_f64()?,
+                constant: claim.get("constant")?.get("upper")?.as_f64()?,
+            })
+        })
+        .collect();
+    let order = |n: &str| {
+        ["paper", "gramian", "contraction", "periodic"]
+            .iter()
+            .position(|&k| k == n)
+            .unwrap_or(usize::MAX)
+    };
+    out.sort_by(|a, b| {
+        order(&a.name)
+            .cmp(&order(&b.name))
+            .then(a.name.cmp(&b.name))
+    });
+    out
+}
+
+/// How one envelope fared along a trace.
+#[derive(Clone, Debug)]
+pub struct EnvelopeCheck {
+    pub envelope: Envelope,
+    /// Whether `norm(t) ≤ bound(t)·(1 + REL_TOL)` at every output time.
+    pub held: bool,
+    /// `max_t norm(t)/bound(t)` (0 when the norm is 0 throughout) and where it is attained.
+    pub closest: f64,
+    pub closest_at: f64,
+    /// The first output time where the envelope fails, if any.
+    pub first_violation: Option<f64>,
+}
+
+impl Trace {
+    pub fn norm(&self, which: Norm) -> &[f64] {
+        match which {
+            Norm::TreeEdges => &self.tree_norm,
+            Norm::Disagreement => &self.disagreement,
+        }
+    }
+}
+
+/// Checks every envelope at every output time, with `t₀ = t_0` (the simulation's start).
+pub fn check_envelopes(trace: &Trace, envs: &[Envelope]) -> Vec<EnvelopeCheck> {
+    let t0 = trace.times[0];
+    envs.iter()
+        .map(|env| {
+            let norm = trace.norm(env.norm);
+            let n0 = norm[0];
+            let mut check = EnvelopeCheck {
+                envelope: env.clone(),
+                held: true,
+                closest: 0.0,
+                closest_at: t0,
+                first_violation: None,
+            };
+            for (&t, &v) in trace.times.iter().zip(norm) {
+                let b = env.bound(t0, n0, t);
+                let ok = v <= b * (1.0 + REL_TOL) || v <= f64::MIN_POSITIVE;
+                let ratio = if v == 0.0 { 0.0 } else { v / b };
+                if ratio > check.closest {
+                    check.closest = ratio;
+                    check.closest_at = t;
+                }
+                if !ok && check.held {
+                    check.held = false;
+                    check.first_violation = Some(t);
+                }
+            }
+            check
+        })
+        .collect()
+}
+
+/// The trace as CSV: header `t,x1..xn[,y1..yn]`, one row per output time, numbers in Rust's
+/// shortest round-trip form.
+pub fn trace_csv(trace: &Trace) -> String {
+    let n = trace.n;
+    let mut o = String::with_capacity(trace.times.len() * (n + 1) * 22);
+    o.push('t');
+    for a in 1..=n {
+        let _ = write!(o, ",x{a}");
+    }
+    if trace.y.is_some() {
+        for a in 1..=n {
+            let _ = write!(o, ",y{a}");
+        }
+    }
+    o.push('\n');
+    for (j, t) in trace.times.iter().enumerate() {
+        let _ = write!(o, "{t}");
+        for v in &trace.x[j] {
+            let _ = write!(o, ",{v}");
+        }
+        if let Some(y) = &trace.y {
+            for v in &y[j] {
+                let _ = write!(o, ",{v}");
+            }
+        }
+        o.push('\n');
+    }
+    o
+}
+
+/// Writes `text` to `path` (creating its folder); errors name the file.
+pub fn write_output(path: &Path, text: &str, what: &str) -> Result<(), InputError> {
+    let res = (|| {
+        if let Some(dir) = path.parent() {
+            if !dir.as_os_str().is_empty() {
+                std::fs::create_dir_all(dir)?;
+            }
+        }
+        std::fs::write(path, text)
+    })();
+    res.map_err(|e| InputError::file(path, format!("cannot write the {what}: {e}")))
+}
+
+/// `x` rounded to 10 significant digits (for summaries that must not flicker in the last bit).
+pub fn sig10(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x + 0.0;
+    }
+    format!("{x:.9e}").parse().unwrap_or(x)
+}
+
+/// A short human-readable number: 4 significant digits.
+pub fn short(x: f64) -> String {
+    let x = x + 0.0;
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The figure `pecert simulate --plot` writes: the agents (2-D paths with `y0`, otherwise
+/// `x_i(t)`), then `‖x_T‖₂` and `‖δ‖₂` on log axes, each under every certified envelope on it.
+pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Envelope]) -> String {
+    use super::plot::{Figure, Panel, Scale, Series};
+    let n = trace.n;
+    let t0 = trace.times[0];
+    let mut fig = Figure::new(format!(
+        "{} — {} agents, gain k = {}, simulated on [{}, {}]",
+        net.name,
+        n,
+        short(spec.gain),
+        t0,
+        spec.until
+    ));
+    // Agents.
+    let mut agents = match &trace.y {
+        Some(_) => Panel::new("Agent positions (x, y)", "x", "y").equal_aspect(),
+        None => Panel::new("Agent states", "t", "x_i(t)"),
+    };
+    for a in 0..n {
+        let color = super::plot::palette(a);
+        let pts: Vec<(f64, f64)> = match &trace.y {
+            Some(y) => trace.x.iter().zip(y).map(|(x, y)| (x[a], y[a])).collect(),
+            None => trace
+                .times
+                .iter()
+                .zip(&trace.x)
+                .map(|(&t, x)| (t, x[a]))
+                .collect(),
+        };
+        let start = pts[0];
+        agents.series.push(
+            Series::line(format!("agent:{}", net.graph.nodes[a]), pts)
+                .label(format!("agent {}", net.graph.nodes[a]))
+                .color(color),
+        );
+        agents.series.push(
+            Series::markers(format!("start:{}", net.graph.nodes[a]), vec![start]).color(color),
+        );
+    }
+    if trace.y.is_some() {
+        agents.series.push(
+            Series::markers(
+                "consensus".to_string(),
+                vec![(trace.mean[0], trace.mean[1])],
+            )
+            .label("consensus (mean), ○ = start".to_string())
+            .color("#000000")
+            .cross(),
+        );
+    } else {
+        agents.series.push(
+            Series::line(
+                "consensus".to_string(),
+                vec![(t0, trace.mean[0]), (spec.until, trace.mean[0])],
+            )
+            .label("consensus (mean)".to_string())
+            .color("#000000")
+            .dashed("2,3"),
+        );
+    }
+    fig.panels.push(agents);
+    let two_d = trace.y.is_some();
+    for norm in [Norm::TreeEdges, Norm::Disagreement] {
+        let sym = norm_label(norm, two_d);
+        let tree: Vec<&str> = trace
+            .tree
+            .iter()
+            .map(|&e| net.graph.edges[e].name.as_str())
+            .collect();
+        let title = match norm {
+            Norm::TreeEdges => format!(
+                "Tree-edge states {sym} (tree {}) under the certified envelopes",
+                tree.join(",")
+            ),
+            Norm::Disagreement => format!("Disagreement {sym} under the certified envelopes"),
+        };
+        let color = "#111111";
+        let mut p = Panel::new(&title, "t", &sym).y_scale(Scale::Log10);
+        let values = trace.norm(norm);
+        let n0 = values[0];
+        p.series.push(
+            Series::line(
+                format!("norm:{}", norm.key()),
+                trace
+                    .times
+                    .iter()
+                    .copied()
+                    .zip(values.iter().copied())
+                    .collect(),
+            )
+            .label(format!("{sym} simulated"))
+            .color(color)
+            .width(1.6),
+        );
+        let mut any = false;
+        for env in envs.iter().filter(|e| e.norm == norm) {
+            any = true;
+            let k = 128;
+            let pts: Vec<(f64, f64)> = (0..=k)
+                .map(|j| {
+                    let t = t0 + (spec.until - t0) * j as f64 / k as f64;
+                    (t, env.bound(t0, n0, t))
+                })
+                .collect();
+            p.series.push(
+                Series::line(format!("envelope:{}", env.name), pts)
+                    .label(format!(
+                        "{} envelope: {} · e^(−{}·{}) · {}({})",
+                        env.name,
+                        short_dir(env.constant, true),
+                        short_dir(env.rate, false),
+                        if t0 == 0.0 {
+                            "t".to_string()
+                        } else {
+                            format!("(t − {})", short(t0))
+                        },
+                        sym,
+                        short(t0)
+                    ))
+                    .color(envelope_color(&env.name))
+                    .dashed("7,4")
+                    .width(1.6),
+            );
+        }
+        if !any {
+            p.notes.push(match norm {
+                Norm::TreeEdges => "no envelope on the tree-edge states is certified".to_string(),
+                Norm::Disagreement => "no envelope on the disagreement is certified".to_string(),
+            });
+        }
+        fig.panels.push(p);
+    }
+    fig.render()
+}
+
+fn norm_label(norm: Norm, two_d: bool) -> String {
+    match (norm, two_d) {
+        (Norm::TreeEdges, false) => "‖x_T‖₂".into(),
+        (Norm::TreeEdges, true) => "‖(x_T, y_T)‖₂".into(),
+        (Norm::Disagreement, false) => "‖δ‖₂".into(),
+        (Norm::Disagreement, true) => "‖(δ_x, δ_y)‖₂".into(),
+    }
+}
+
+/// The colour of an envelope (the same in every plot).
+pub fn envelope_color(name: &str) -> &'static str {
+    match name {
+        "paper" => "#d62728",
+        "gramian" => "#ff7f0e",
+        "contraction" => "#1f77b4",
+        "periodic" => "#2ca02c",
+        _ => "#9467bd",
+    }
+}
+
+/// `x` rounded outward to 4 significant digits (`up`: towards +∞), shown with [`short`].
+fn short_dir(x: f64, up: bool) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return short(x);
+    }
+    let e = x.abs().log10().floor();
+    let scale = 10f64.powf(3.0 - e);
+    let v = if up {
+        (x * scale).ceil()
+    } else {
+        (x * scale).floor()
+    } / scale;
+    short(v)
+}
+
+/// Files written by a simulation, for the summaries.
+#[derive(Clone, Debug, Default)]
+pub struct Written {
+    pub plot: Option<std::path::PathBuf>,
+    pub csv: Option<std::path::PathBuf>,
+}
+
+/// The text `pecert simulate` prints.
+pub fn summary_text(
+    net: &Network,
+    spec: &SimSpec,
+    trace: &Trace,
+    checks: &[EnvelopeCheck],
+    written: &Written,
+) -> String {
+    let mut o = String::new();
+    let t0 = trace.times[0];
+    let last = trace.times.len() - 1;
+    let two_d = trace.y.is_some();
+    let _ = writeln!(
+        o,
+        "simulate  {}: {} agents, {}, gain k = {}, t ∈ [{}, {}] ({})",
+        net.name,
+        trace.n,
+        if two_d { "2-D (x, y)" } else { "1-D" },
+        short(spec.gain),
+        t0,
+        spec.until,
+        if net.signals.periodic {
+            "periodic signals, repeated"
+        } else {
+            "finite horizon"
+        }
+    );
+    let _ = writeln!(
+        o,
+        "          exact: {} held segments (matrix exponentials), {} output times",
+        trace.segments,
+        trace.times.len()
+    );
+    let means: Vec<String> = trace.mean.iter().map(|&m| short(m)).collect();
+    let _ = writeln!(
+        o,
+        "consensus mean {} = {}",
+        if two_d { "(x̄, ȳ)" } else { "x̄" },
+        if two_d {
+            format!("({})", means.join(", "))
+        } else {
+            means.join("")
+        }
+    );
+    for norm in [Norm::Disagreement, Norm::TreeEdges] {
+        let v = trace.norm(norm);
+        let name = norm_label(norm, two_d);
+        let _ = writeln!(
+            o,
+            "{:<9} {name} = {} at t = {} (from {} at t = {})",
+            if norm == Norm::Disagreement {
+                "final"
+            } else {
+                ""
+            },
+            short(v[last]),
+            spec.until,
+            short(v[0]),
+            t0
+        );
+    }
+    let tree: Vec<&str> = trace
+        .tree
+        .iter()
+        .map(|&e| net.graph.edges[e].name.as_str())
+        .collect();
+    let _ = writeln!(o, "          tree of x_T: {}", tree.join(","));
+    if checks.is_empty() {
+        let _ = writeln!(o, "envelope  none certified");
+    }
+    for c in checks {
+        let e = &c.envelope;
+        let _ = writeln!(
+            o,
+            "envelope  {:<12} {} ≤ {} · exp(−{} · {}) · {}: {}",
+            e.name.as_str(),
+            e.norm.at("t"),
+            short_dir(e.constant, true),
+            short_dir(e.rate, false),
+            if t0 == 0.0 {
+                "t".to_string()
+            } else {
+                format!("(t − {})", short(t0))
+            },
+            e.norm.at(&short(t0)),
+            if c.held {
+                format!(
+                    "held at all {} output times (closest: {} of the bound, at t = {})",
+                    trace.times.len(),
+                    short(c.closest),
+                    short(c.closest_at)
+                )
+            } else {
+                format!(
+                    "VIOLATED from t = {} (worst: {} × the bound at t = {}) — a soundness bug",
+                    short(c.first_violation.unwrap_or(f64::NAN)),
+                    short(c.closest),
+                    short(c.closest_at)
+                )
+            }
+        );
+    }
+    if checks.iter().all(|c| c.held) {
+        if !checks.is_empty() {
+            let _ = writeln!(o, "all envelopes held at every output time");
+        }
+    } else {
+        let _ = writeln!(
+            o,
+            "SOUNDNESS BUG: a certified envelope is below the exact simulation; please report it"
+        );
+    }
+    if let Some(p) = &written.csv {
+        let _ = writeln!(
+            o,
+            "wrote     {} (trace, {} rows)",
+            p.display(),
+            trace.times.len()
+        );
+    }
+    if let Some(p) = &written.plot {
+        let _ = writeln!(o, "wrote     {} (plot)", p.display());
+    }
+    o
+}
+
+/// The JSON `pecert simulate --json` prints. Simulated values are rounded to 10 significant
+/// digits; the certified rates and constants are the proved binary64 values.
+pub fn summary_json(
+    net: &Network,
+    spec: &SimSpec,
+    trace: &Trace,
+    checks: &[EnvelopeCheck],
+    written: &Written,
+) -> serde_json::Value {
+    use serde_json::json;
+    let last = trace.times.len() - 1;
+    let r = |v: &[f64]| -> Vec<f64> { v.iter().map(|&x| sig10(x)).collect() };
+    let mut fin = json!({
+        "x": r(&trace.x[last]),
+        "disagreement": sig10(trace.disagreement[last]),
+        "tree_edges": sig10(trace.tree_norm[last]),
+    });
+    if let Some(y) = &trace.y {
+        fin["y"] = json!(r(&y[last]));
+    }
+    let envs: Vec<serde_json::Value> = checks
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.envelope.name,
+                "norm": c.envelope.norm.key(),
+                "rate": c.envelope.rate,
+                "constant": c.envelope.constant,
+                "held": c.held,
+                "closest_ratio": sig10(c.closest),
+                "closest_at": sig10(c.closest_at),
+                "first_violation": c.first_violation.map(sig10),
+            })
+        })
+        .collect();
+    let path = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| p.display().to_string());
+    json!({
+        "network": net.name,
+        "agents": trace.n,
+        "coordinates": if trace.y.is_some() { 2 } else { 1 },
+        "gain": spec.gain,
+        "periodic": net.signals.periodic,
+        "start": trace.times[0],
+        "until": spec.until,
+        "segments": trace.segments,
+        "output_times": trace.times.len(),
+        "tree": trace.tree.iter().map(|&e| net.graph.edges[e].name.clone()).collect::<Vec<_>>(),
+        "mean": r(&trace.mean),
+        "initial": {
+            "disagreement": sig10(trace.disagreement[0]),
+            "tree_edges": sig10(trace.tree_norm[0]),
+        },
+        "final": fin,
+        "envelopes": envs,
+        "held": checks.iter().all(|c| c.held),
+        "plot": path(&written.plot),
+        "csv": path(&written.csv),
+    })
+}
