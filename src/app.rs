@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::bounds::choice::{default_tree, default_windows};
-use crate::bounds::transition::{transition_rates, TransitionRates};
+use crate::bounds::transition::{grid_transitions, transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
 use crate::certificate::writer::build_certificate;
 use crate::certificate::{check_certificate, Certificate};
