@@ -639,7 +639,11 @@ fn malformed_certificate_json_is_bad_input() {
     let root = scratch("malformed");
     let path = root.join(CERT);
     let text = std::fs::read_to_string(&path).unwrap();
-    std::fs::write(&path, &text[..text.len() / 2]).unwrap();
+    let cut = (0..=text.len() / 2)
+        .rev()
+        .find(|&i| text.is_char_boundary(i))
+        .unwrap();
+    std::fs::write(&path, &text[..cut]).unwrap();
     let e = check_certificate(&path).expect_err("half a certificate checks");
     let msg = e.to_string();
     assert!(msg.contains("paper-4-agents.json"), "{msg}");

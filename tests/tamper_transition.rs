@@ -77,58 +77,59 @@ fn lowered_constants_are_refused() {
 
 #[test]
 fn a_smaller_rho_is_refused() {
-    for claim in ["contraction", "periodic"] {
-        let r = verdict(&format!("rho-{claim}"), &format!("rates.{claim}"), |v| {
-            scale(
-                &mut v["rates"][claim]["witness"]["contraction"]["rho"],
-                0.99,
-            )
-        });
-        assert!(
-            r.unwrap().contains("not provably positive definite"),
-            "{claim}"
-        );
-    }
+    let r = verdict("rho-contraction", "rates.contraction", |v| {
+        scale(
+            &mut v["rates"]["contraction"]["witness"]["contraction"]["rho"],
+            0.99,
+        )
+    });
+    assert!(r.unwrap().contains("not provably positive definite"));
+    // The periodic claim on the fixture is a chain: lower one piece's ρ_j.
+    let r = verdict("rho-chain", "rates.periodic", |v| {
+        scale(
+            &mut v["rates"]["periodic"]["witness"]["chain"]["rhos"][0],
+            0.99,
+        )
+    });
+    assert!(r.unwrap().contains("piece"));
+}
+
+/// `P₀` of the fixture's periodic chain witness.
+fn chain_metric0(v: &mut Value) -> &mut Value {
+    &mut v["rates"]["periodic"]["witness"]["chain"]["metrics"][0]
 }
 
 #[test]
 fn a_tampered_metric_is_refused() {
     // Shrinking one off-diagonal entry of P breaks symmetry: refused outright.
     let r = verdict("metric-asym", "rates.periodic", |v| {
-        scale(
-            &mut v["rates"]["periodic"]["witness"]["contraction"]["metric"][0][1],
-            0.5,
-        )
+        let m = chain_metric0(v);
+        scale(&mut m[0][1], 0.5)
     });
     assert!(r.is_some());
-    // A metric scaled by 2 breaks c₂ (P ≺ c₂G₀ fails).
+    // A metric scaled by 2 breaks the sandwich c₁G₀ ≺ P₀ ≺ c₂G₀.
     let r = verdict("metric-scale", "rates.periodic", |v| {
-        for row in v["rates"]["periodic"]["witness"]["contraction"]["metric"]
-            .as_array_mut()
-            .unwrap()
-        {
+        let m = chain_metric0(v);
+        for row in m.as_array_mut().unwrap() {
             for x in row.as_array_mut().unwrap() {
                 scale(x, 2.0);
             }
         }
     });
-    assert!(r.unwrap().contains("c₁G₀ ≺ P ≺ c₂G₀"));
+    assert!(r.is_some());
 }
 
 #[test]
-fn sandwich_constants_are_checked() {
-    let r = verdict("c1", "rates.periodic", |v| {
-        scale(
-            &mut v["rates"]["periodic"]["witness"]["contraction"]["c1"],
-            1.5,
-        )
-    });
-    assert!(r.is_some());
-    let r = verdict("c2", "rates.periodic", |v| {
-        scale(
-            &mut v["rates"]["periodic"]["witness"]["contraction"]["c2"],
-            0.5,
-        )
+fn sandwich_constants_and_structure_are_checked() {
+    for key in ["c1", "c2"] {
+        let f = if key == "c1" { 1.5 } else { 0.5 };
+        let r = verdict(&format!("chain-{key}"), "rates.periodic", |v| {
+            scale(&mut v["rates"]["periodic"]["witness"]["chain"][key], f)
+        });
+        assert!(r.is_some(), "{key}");
+    }
+    let r = verdict("breaks", "rates.periodic", |v| {
+        v["rates"]["periodic"]["witness"]["chain"]["breaks"] = serde_json::json!([0, 1000])
     });
     assert!(r.is_some());
     let r = verdict("windows", "rates.contraction", |v| {

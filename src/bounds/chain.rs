@@ -78,27 +78,60 @@ pub fn periodic_chain_with(
     cum: &CumulativeIntegrals,
     opt: &ChainOptions,
 ) -> Option<(ChainWitness, Interval, Interval)> {
-    let tau = cum.period?;
+    chain_outcome_with(net, cum, opt).proved
+}
+
+/// What the chain search found: the proved chain, if any, and the float Floquet estimate it
+/// computed on the way (the renormalised product of the pieces — accurate where the float
+/// monodromy itself is swamped by rounding, e.g. k = 50 on the paper fixture).
+#[derive(Clone, Debug, Default)]
+pub struct ChainOutcome {
+    pub proved: Option<(ChainWitness, Interval, Interval)>,
+    /// `−ln ρ(M_τ|₁⊥)/τ` in floating point (an estimate).
+    pub floquet_estimate: Option<f64>,
+}
+
+/// [`periodic_chain`] with the Floquet estimate.
+pub fn chain_outcome(net: &Network, cum: &CumulativeIntegrals) -> ChainOutcome {
+    chain_outcome_with(net, cum, &ChainOptions::default())
+}
+
+fn chain_outcome_with(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    opt: &ChainOptions,
+) -> ChainOutcome {
+    let mut out = ChainOutcome::default();
+    let Some(tau) = cum.period else { return out };
     let n = net.graph.n();
     if n < 2 || cum.segments() == 0 {
-        return None;
+        return out;
     }
-    let factors = segment_factors(&net.graph, cum, net.gain.enclosure).ok()?;
+    let Ok(factors) = segment_factors(&net.graph, cum, net.gain.enclosure) else {
+        return out;
+    };
     let zf: Vec<DMatrix<f64>> = factors.iter().map(|f| on_disagreement(f).mid()).collect();
     let g0 = euclidean_metric(n).mid();
-    let growth = local_growth(&zf, &g0, opt.warmup_periods)?;
+    let Some(growth) = local_growth(&zf, &g0, opt.warmup_periods) else {
+        return out;
+    };
     let breaks = choose_breaks(&growth, opt.piece_log_contraction);
-    let pieces = piece_transitions(&factors, &breaks).ok()?;
+    let Ok(pieces) = piece_transitions(&factors, &breaks) else {
+        return out;
+    };
     let am: Vec<DMatrix<f64>> = pieces.iter().map(|a| a.mid()).collect();
     let log_mu: Vec<f64> = breaks
         .windows(2)
         .map(|b| growth[b[0]..b[1]].iter().sum())
         .collect();
-    let log_sigma = log_spectral_radius(&am, &log_mu)?;
+    let Some(log_sigma) = log_spectral_radius(&am, &log_mu) else {
+        return out;
+    };
     let log_floquet = log_sigma + log_mu.iter().sum::<f64>();
     if !(log_floquet < 0.0 && log_floquet.is_finite()) {
-        return None;
+        return out;
     }
+    out.floquet_estimate = Some(-log_floquet / tau.mid());
     let l = -log_floquet;
     let mut eta = opt.eta;
     for _ in 0..6 {
@@ -111,11 +144,12 @@ pub fn periodic_chain_with(
         let found = periodic_stein(&am, &log_rho, &g0)
             .and_then(|p| prove_witness(&pieces, &am, p, &g0, breaks.clone(), tau));
         if found.is_some() {
-            return found;
+            out.proved = found;
+            return out;
         }
         eta *= 2.0;
     }
-    None
+    out
 }
 
 /// Log-contraction of each segment along the dominant direction (power iteration in the

@@ -15,7 +15,9 @@ use crate::rigor::transition::{
     window_transition, Grid,
 };
 
+use super::chain::chain_outcome;
 use super::PaperAnalysis;
+use crate::rigor::chain::ChainWitness;
 use crate::rigor::window::CumulativeIntegrals;
 
 /// A proved contraction `‖A_j z‖_P ≤ ρ ‖z‖_P` for every grid window, with `c₁G₀ ⪯ P ⪯ c₂G₀`.
@@ -51,9 +53,54 @@ pub struct TransitionRates {
     pub windows: usize,
     pub gramian: Option<GramianRate>,
     pub contraction: Option<ContractionRate>,
+    /// Periodic rate from one product (the monodromy) and a Stein metric.
     pub periodic: Option<ContractionRate>,
+    /// Periodic rate from a chain of pieces with their own metrics (past the precision floor).
+    pub chain: Option<ChainRate>,
     /// Floquet rate estimate (periodic signals).
     pub floquet: Option<f64>,
+}
+
+/// A proved periodic chain (see [`crate::rigor::chain`]).
+#[derive(Clone, Debug)]
+pub struct ChainRate {
+    pub witness: ChainWitness,
+    pub rate: Interval,
+    pub constant: Interval,
+}
+
+/// The periodic claim pecert makes: whichever of the single-product and chain proofs gives
+/// the larger rate.
+pub enum PeriodicClaim<'a> {
+    Product(&'a ContractionRate),
+    Chain(&'a ChainRate),
+}
+
+impl PeriodicClaim<'_> {
+    pub fn rate(&self) -> Interval {
+        match self {
+            PeriodicClaim::Product(c) => c.rate,
+            PeriodicClaim::Chain(c) => c.rate,
+        }
+    }
+    pub fn constant(&self) -> Interval {
+        match self {
+            PeriodicClaim::Product(c) => c.constant,
+            PeriodicClaim::Chain(c) => c.constant,
+        }
+    }
+}
+
+impl TransitionRates {
+    /// The better proved periodic rate, if any.
+    pub fn best_periodic(&self) -> Option<PeriodicClaim<'_>> {
+        match (&self.periodic, &self.chain) {
+            (Some(p), Some(c)) if c.rate.inf() > p.rate.inf() => Some(PeriodicClaim::Chain(c)),
+            (Some(p), _) => Some(PeriodicClaim::Product(p)),
+            (None, Some(c)) => Some(PeriodicClaim::Chain(c)),
+            (None, None) => None,
+        }
+    }
 }
 
 /// Fraction of the Floquet rate given up for a well-conditioned metric (0.5 %).
@@ -81,11 +128,21 @@ pub fn transition_rates(
         ),
         None => (None, None),
     };
+    let outcome = chain_outcome(net, cum);
+    // The chain's renormalised product estimates the Floquet rate where the float monodromy
+    // cannot (its smallest directions drown in rounding at high gain).
+    let floquet = outcome.floquet_estimate.or(floquet);
+    let chain = outcome.proved.map(|(witness, rate, constant)| ChainRate {
+        witness,
+        rate,
+        constant,
+    });
     TransitionRates {
         windows: grid.starts.len(),
         gramian,
         contraction,
         periodic,
+        chain,
         floquet,
     }
 }

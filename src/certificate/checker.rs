@@ -11,6 +11,7 @@ use inari::Interval;
 use sha2::{Digest, Sha256};
 
 use crate::model::{self, InputError, Network, TreeCoords};
+use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::pe::{
@@ -340,6 +341,14 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         let g0 = euclidean_metric(net.graph.n());
         for (name, claim) in contraction_claims {
             let Some(claim) = claim else { continue };
+            if let Some(Witness::Chain(w)) = &claim.witness {
+                let refusal = match verify_chain(&net.graph, &cum, gain, w) {
+                    Ok((rate, constant)) => rate_refusal(claim, rate, constant),
+                    Err(reason) => Some(reason),
+                };
+                push_rate(&mut c, name, claim, refusal);
+                continue;
+            }
             let refusal =
                 contraction_refusal(name, claim, &a, &g0, w, grid.waits, net.signals.periodic);
             push_rate(&mut c, name, claim, refusal);

@@ -100,6 +100,8 @@ pub struct RateClaim {
 pub enum Witness {
     Contraction(ContractionWitness),
     Gramian(GramianWitness),
+    /// A periodic chain of pieces and metrics (`rigor::chain`).
+    Chain(crate::rigor::chain::ChainWitness),
 }
 
 /// Witness of the exact-gramian claim: `‖δ₀‖² − ‖Φ_jδ₀‖² ≥ γ‖x_T₀‖²` for every grid window.
@@ -184,6 +186,7 @@ pub struct OptimizerReport {
 #[serde(deny_unknown_fields)]
 pub struct SolverSettingsRecord {
     pub max_iter: u32,
+    pub max_lyapunov_dim: usize,
     pub tol_gap_abs: f64,
     pub tol_gap_rel: f64,
     pub tol_feas: f64,

@@ -3,7 +3,7 @@
 use std::path::{Component, Path, PathBuf};
 
 use crate::app::Optimized;
-use crate::bounds::transition::{ContractionRate, TransitionRates};
+use crate::bounds::transition::{ContractionRate, PeriodicClaim, TransitionRates};
 use crate::bounds::PaperAnalysis;
 use crate::model::Network;
 
@@ -132,10 +132,22 @@ pub fn build_certificate(
         .contraction
         .as_ref()
         .map(|c| contraction_claim("contraction", c, windows));
-    let periodic = extra
-        .periodic
-        .as_ref()
-        .map(|c| contraction_claim("periodic", c, 1));
+    let periodic = extra.best_periodic().map(|best| match best {
+        PeriodicClaim::Product(c) => contraction_claim("periodic", c, 1),
+        PeriodicClaim::Chain(c) => RateClaim {
+            lower: c.rate.inf(),
+            upper: c.rate.sup(),
+            constant: b(c.constant),
+            statement: format!(
+                "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {times}, with r = rates.periodic.lower, \
+                 C = rates.periodic.constant.upper, δ = x − mean(x)·1 the disagreement (each \
+                 period is a chain of {} pieces, piece j contracting from the metric P_(j−1) to \
+                 P_j by ρ_j, P_N = P_0; δ never grows)",
+                c.witness.rhos.len()
+            ),
+            witness: Some(Witness::Chain(c.witness.clone())),
+        },
+    });
     let lyapunov = optimized
         .and_then(|o| o.lyapunov.rate.as_ref())
         .map(|c| contraction_claim("lyapunov", c, windows));
@@ -146,6 +158,7 @@ pub fn build_certificate(
             solver: "clarabel 0.11".to_string(),
             settings: SolverSettingsRecord {
                 max_iter: o.settings.max_iter,
+                max_lyapunov_dim: o.settings.max_lyapunov_dim,
                 tol_gap_abs: o.settings.tol_gap_abs,
                 tol_gap_rel: o.settings.tol_gap_rel,
                 tol_feas: o.settings.tol_feas,

@@ -32,6 +32,10 @@ pub struct Problem {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
     pub max_iter: u32,
+    /// Largest metric dimension `n − 1` for which the Lyapunov SDP is attempted: its
+    /// interior-point cost grows like `p⁶` (measured: p = 10 in 0.3 s, p = 20 in 10 s,
+    /// p = 30 in 7 min for a full bisection), so larger networks skip it with that status.
+    pub max_lyapunov_dim: usize,
     pub tol_gap_abs: f64,
     pub tol_gap_rel: f64,
     pub tol_feas: f64,
@@ -41,6 +45,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
             max_iter: 200,
+            max_lyapunov_dim: 20,
             tol_gap_abs: 1e-10,
             tol_gap_rel: 1e-10,
             tol_feas: 1e-10,

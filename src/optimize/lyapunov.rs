@@ -121,6 +121,21 @@ pub fn lyapunov_sdp(
         };
     };
     let m = first.rows();
+    if m > settings.max_lyapunov_dim {
+        runs.push(SolverRun {
+            problem: "lyapunov".to_string(),
+            status: format!(
+                "Skipped: metric dimension {m} > {} (cost grows like p⁶)",
+                settings.max_lyapunov_dim
+            ),
+            iterations: 0,
+        });
+        return LyapunovResult {
+            runs,
+            rho_feasible: None,
+            rate: euclidean.cloned(),
+        };
+    }
     let g0i = euclidean_metric(m + 1);
     let g0 = g0i.mid();
     let af: Vec<DMatrix<f64>> = a.iter().map(|x| x.mid()).collect();
@@ -156,7 +171,7 @@ pub fn lyapunov_sdp(
     let (mut lo, mut hi) = (spectral.ln(), hi0.ln());
     let mut best = feasible(hi0, &mut runs).map(|x| (hi0, x));
     for _ in 0..30 {
-        if hi - lo < 1e-4 * hi.abs() {
+        if hi - lo < 1e-3 * hi.abs() {
             break;
         }
         let mid = 0.5 * (lo + hi);

@@ -150,9 +150,8 @@ pub fn certify_text(c: &Certified) -> String {
     if c.network.signals.periodic {
         row(
             "periodic",
-            t.periodic
-                .as_ref()
-                .map(|r| (r.rate.inf(), r.constant.sup())),
+            t.best_periodic()
+                .map(|r| (r.rate().inf(), r.constant().sup())),
         );
     }
     if let Some(o) = &c.optimized {
