@@ -5,6 +5,7 @@
 pub mod chain;
 pub mod choice;
 pub mod paper;
+pub mod paper_best;
 pub mod pe;
 pub mod transition;
 

@@ -1,0 +1,1087 @@
+//! `rates.paper_best`: the paper's boxed formula maximised over the spanning tree and the
+//! window `T` (DESIGN.md §2: both are free), searched in floating point and proved for the
+//! winner only.
+//!
+//! **Candidates.** Trees: every spanning tree when the graph has at most
+//! [`EXHAUSTIVE_TREE_LIMIT`] of them (counted first with Kirchhoff's matrix-tree theorem in
+//! `f64`, then enumerated exactly with that cap); otherwise the maximum-weight tree on the
+//! integrated weights ([`default_tree`]) improved by edge swaps (local search, first
+//! improvement of the float rate maximised over the windows). Windows: `T_j = t_j − t_0` in
+//! binary64 (`j = 1 … N`, `t_N` the end), i.e. the multiples `j·h` of the sample step for
+//! uniform samples; for periodic signals these run up to one period, and `2τ` (`τ = t_N − t_0`
+//! in binary64, doubled exactly) is added; for finite horizons `T_N` is the whole horizon (a
+//! window that rounds past the horizon is moved down to the float below until it fits).
+//! The window of the answer is the *point interval of that float*: the claim is for that `T`.
+//!
+//! **Float evaluation** of one (tree, window) pair: `M(t₀) = Σ_e (∫_{t₀}^{t₀+T} w_e) r_e r_eᵀ`
+//! at every breakpoint start (`t₀` or `t₀ + T` a sample time, as
+//! [`WindowProblem::candidates`](crate::rigor::pe::WindowProblem::candidates) lists them),
+//! the integrals from prefix sums of the nominal `∫w` (`O(m)` per start after a binary
+//! search), `μ₁ = min λ_min`, `μ₂ = max λ_max`. Most starts cost two `p × p` Cholesky tests
+//! (`M − μ₁I ≻ 0` and `μ₂I − M ≻ 0` with the running values): only a start that fails one
+//! gets an eigenvalue computation. With uncertain samples `μ₁` is taken from the band's lower
+//! signal and `μ₂` from its upper one (`M_lo ⪯ M ⪯ M_hi`, what the proof can show), so the
+//! search optimises the provable rate. Kirchhoff's count costs `O(n³)`, below the `O(N p³)`
+//! of one proof.
+//!
+//! **Pruning** (every bound below is an upper bound on the float rate of every pruned pair,
+//! so nothing better than the incumbent is lost, up to rounding):
+//! * the rate `ln(1/(1−q))/(2T)` with `q = 2kλ_min(Λ)μ₁/(1 + k√p λ_max(Λ)μ₂)²` increases with
+//!   `μ₁` and decreases with `μ₂` and with `T`;
+//! * for *any* start `s`, `μ₁ ≤ λ_min(M(s))` and `μ₂ ≥ λ_max(M(s))` (inf/sup over starts);
+//! * `M(s, T)` is non-decreasing in `T` (Loewner order: `∫w ≥ 0`), so for every window
+//!   `T ∈ [T_a, T_b]`: `μ₁(T) ≤ λ_min(M(s, T_b))` and `μ₂(T) ≥ λ_max(M(s, T_a))` (for finite
+//!   horizons `s` must be a start of the longest window, `s ≤ t_N − T_b`);
+//! * periodic signals: the mean of `M(s, T)` over one period of starts is `(T/τ) M_τ`, so by
+//!   concavity of `λ_min` (convexity of `λ_max`) `μ₁(T) ≤ (T/τ) λ_min(M_τ)`,
+//!   `μ₂(T) ≥ (T/τ) λ_max(M_τ)`.
+//!
+//! Hence `rate(T) ≤ f(min_s λ_min(M(s,T_b)), max_s λ_max(M(s,T_a)), T_a)` over a few probe
+//! starts `s` (a fixed grid plus the starts that attained `μ₁`/`μ₂` in earlier scans).
+//! The search is best-first branch and bound over (tree, window-index range) nodes: a node
+//! whose bound is at most the incumbent's rate is dropped (a tree's root node covers all its
+//! windows, so whole trees are dropped the same way), others are halved; a node of one or two
+//! windows is scanned, and the scan itself stops as soon as the rate from its running
+//! `μ₁`, `μ₂` (an upper bound on the pair's rate) falls to the incumbent.
+//!
+//! A window leaves a rate only when `μ₁ > 0`; in floats `μ₁ ≤ 10⁻¹²·μ₂` counts as 0 (a silent
+//! window's float eigenvalues are rounding noise). The winner is then proved by
+//! [`paper_analysis`] (all window starts, interval arithmetic); should its `μ₁` not be proved
+//! positive, that pair is excluded and the search repeats.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashSet};
+
+use inari::Interval;
+use nalgebra::DMatrix;
+
+use crate::model::decimal::next_down;
+use crate::model::{Graph, Network, TreeCoords};
+use crate::rigor::scalar::point;
+use crate::rigor::window::CumulativeIntegrals;
+
+use super::choice::default_tree;
+use super::paper::{paper_analysis, PaperAnalysis};
+
+/// Most spanning trees searched exhaustively; above this, the local search runs.
+pub const EXHAUSTIVE_TREE_LIMIT: usize = 10_000;
+
+/// Float `μ₁ ≤ ZERO_REL · μ₂` counts as `μ₁ = 0` (no rate).
+const ZERO_REL: f64 = 1e-12;
+
+/// Fixed probe starts per period (or horizon); adaptive probes are added by the scans.
+const FIXED_PROBES: usize = 8;
+/// Most adaptive probes kept (oldest replaced first).
+const ADAPTIVE_PROBES: usize = 24;
+/// Local search: most trees examined and most accepted swaps.
+pub const MAX_LOCAL_TREES: usize = 4_000;
+pub const MAX_LOCAL_MOVES: usize = 200;
+/// Proof attempts (a winner whose `μ₁` is not proved positive is excluded, then retry).
+const MAX_PROOFS: usize = 4;
+
+/// The best paper bound found, proved.
+#[derive(Clone, Debug)]
+pub struct PaperBest {
+    /// The tree (edge indices, ascending), rows of the tree coordinates in this order.
+    pub tree: Vec<usize>,
+    /// The chosen window: the exact point of the binary64 `T` (the claim is for this `T`).
+    pub window: Interval,
+    /// [`paper_analysis`] of the pair: `λ(Λ)`, `μ₁`, `μ₂` over all window starts and the rate.
+    pub analysis: PaperAnalysis,
+    /// Spanning trees considered (all of them when `exhaustive`).
+    pub trees_searched: usize,
+    /// Candidate windows per tree (`N`, plus `2τ` for periodic signals).
+    pub windows_searched: usize,
+    /// True when every spanning tree was searched (the optimum over the candidate set, up to
+    /// float rounding in the search); false for the local search.
+    pub exhaustive: bool,
+    /// (tree, window) pairs whose breakpoint scan ran (possibly stopped early); every other
+    /// pair was pruned by an upper bound.
+    pub scans: usize,
+}
+
+/// The paper's rate maximised over spanning trees and candidate windows (module doc), the
+/// winner proved by [`paper_analysis`]. `None` when no candidate leaves `μ₁ > 0` (or none
+/// can be proved to).
+pub fn paper_best(net: &Network, cum: &CumulativeIntegrals) -> Option<PaperBest> {
+    let graph = &net.graph;
+    if graph.n() < 2 || net.signals.is_empty() {
+        return None;
+    }
+    let mut search = Search::new(net);
+    if search.windows.is_empty() {
+        return None;
+    }
+    let count = spanning_tree_count(graph);
+    let enumerated = if count <= EXHAUSTIVE_TREE_LIMIT as f64 + 0.5 {
+        enumerate_spanning_trees(graph, EXHAUSTIVE_TREE_LIMIT)
+    } else {
+        None
+    };
+    let exhaustive = enumerated.is_some();
+    let (trees, trees_searched): (Vec<TreeF>, usize) = match enumerated {
+        Some(list) => {
+            let trees: Vec<TreeF> = list.into_iter().map(|t| search.tree(t)).collect();
+            let n = trees.len();
+            (trees, n)
+        }
+        None => {
+            let (best_tree, visited) = search.local_search(default_tree(net));
+            (vec![best_tree], visited)
+        }
+    };
+    let mut excluded: HashSet<(usize, usize)> = HashSet::new();
+    for _ in 0..MAX_PROOFS {
+        let best = search.branch_and_bound(&trees, Best::none(), &excluded);
+        let (ti, j) = best.at?;
+        let tree = trees[ti].edges.clone();
+        let window = point(search.windows[j]);
+        let analysis = paper_analysis(net, cum, &tree, window);
+        if analysis.rate.is_some() {
+            return Some(PaperBest {
+                tree,
+                window,
+                analysis,
+                trees_searched,
+                windows_searched: search.windows.len(),
+                exhaustive,
+                scans: search.scans,
+            });
+        }
+        excluded.insert((ti, j));
+    }
+    None
+}
+
+/// The number of spanning trees by Kirchhoff's matrix-tree theorem: the determinant of the
+/// Laplacian with node 0's row and column removed (LU with partial pivoting, `f64`; `+∞`
+/// when it overflows). Parallel edges count separately.
+pub fn spanning_tree_count(graph: &Graph) -> f64 {
+    let n = graph.n();
+    if n <= 1 {
+        return 1.0;
+    }
+    let d = n - 1;
+    let mut a = vec![0.0f64; d * d];
+    for e in &graph.edges {
+        let (h, t) = (e.head, e.tail);
+        if h == t {
+            continue;
+        }
+        for (u, v) in [(h, t), (t, h)] {
+            if u > 0 {
+                a[(u - 1) * d + (u - 1)] += 1.0;
+                if v > 0 {
+                    a[(u - 1) * d + (v - 1)] -= 1.0;
+                }
+            }
+        }
+    }
+    let scale = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+    let mut log_det = 0.0f64;
+    for c in 0..d {
+        let piv = (c..d)
+            .max_by(|&i, &j| a[i * d + c].abs().total_cmp(&a[j * d + c].abs()))
+            .expect("non-empty");
+        let pv = a[piv * d + c];
+        if pv.abs() <= 1e-9 * scale {
+            // Schur complements of a Laplacian are Laplacians: a connected graph's pivots are
+            // effective degrees (≥ 1/n); a pivot at rounding level means a disconnected graph.
+            return 0.0;
+        }
+        if piv != c {
+            for k in 0..d {
+                a.swap(c * d + k, piv * d + k);
+            }
+        }
+        log_det += pv.abs().ln();
+        for i in c + 1..d {
+            let f = a[i * d + c] / pv;
+            if f != 0.0 {
+                for k in c..d {
+                    a[i * d + k] -= f * a[c * d + k];
+                }
+            }
+        }
+    }
+    log_det.exp()
+}
+
+/// All spanning trees (edge indices ascending, trees in lexicographic order), or `None` when
+/// there are more than `cap`. Backtracking over the edges in order: include an edge that
+/// joins two components, exclude it only if the edges left can still span.
+pub fn enumerate_spanning_trees(graph: &Graph, cap: usize) -> Option<Vec<Vec<usize>>> {
+    let n = graph.n();
+    let mut out = Vec::new();
+    let mut comp: Vec<usize> = (0..n).collect();
+    let mut chosen = Vec::with_capacity(n.saturating_sub(1));
+    let ok = enum_rec(graph, 0, &mut comp, &mut chosen, &mut out, cap);
+    ok.then_some(out)
+}
+
+fn enum_rec(
+    g: &Graph,
+    e: usize,
+    comp: &mut Vec<usize>,
+    chosen: &mut Vec<usize>,
+    out: &mut Vec<Vec<usize>>,
+    cap: usize,
+) -> bool {
+    let n = g.n();
+    if chosen.len() + 1 == n {
+        if out.len() == cap {
+            return false;
+        }
+        out.push(chosen.clone());
+        return true;
+    }
+    if e == g.m() || chosen.len() + (g.m() - e) + 1 < n {
+        return true;
+    }
+    let (h, t) = (g.edges[e].head, g.edges[e].tail);
+    // Include e.
+    if comp[h] != comp[t] {
+        let saved = comp.clone();
+        let (from, to) = (comp[t], comp[h]);
+        comp.iter_mut()
+            .filter(|c| **c == from)
+            .for_each(|c| *c = to);
+        chosen.push(e);
+        let ok = enum_rec(g, e + 1, comp, chosen, out, cap);
+        chosen.pop();
+        *comp = saved;
+        if !ok {
+            return false;
+        }
+    }
+    // Exclude e: the chosen edges and edges e+1.. must still connect the graph.
+    let mut uf = crate::model::graph::UnionFind::new(n);
+    let mut parts = n;
+    for &c in chosen.iter() {
+        if uf.union(g.edges[c].head, g.edges[c].tail) {
+            parts -= 1;
+        }
+    }
+    for x in &g.edges[e + 1..] {
+        if uf.union(x.head, x.tail) {
+            parts -= 1;
+        }
+    }
+    if parts == 1 {
+        return enum_rec(g, e + 1, comp, chosen, out, cap);
+    }
+    true
+}
+
+/// Float signals with prefix sums of `∫ w_e`: the nominal samples, or for uncertain samples
+/// (bands) the band's lower and upper signals, since the proof bounds `μ₁` from the lower and
+/// `μ₂` from the upper one (`M_lo ⪯ M ⪯ M_hi`); the search then optimises what is provable.
+struct Flt {
+    /// `t_0 … t_N` (nearest floats).
+    times: Vec<f64>,
+    /// `bands[0]` (lower or nominal) and, for banded samples, `bands[1]` (upper).
+    bands: Vec<Band>,
+    m: usize,
+    period: Option<f64>,
+}
+
+/// One float signal: `cum[i·m + e] = ∫_{t_0}^{t_i} w_e`, `w[i·m + e]` on `[t_i, t_{i+1})`.
+struct Band {
+    cum: Vec<f64>,
+    w: Vec<f64>,
+}
+
+impl Band {
+    fn new(times: &[f64], m: usize, value: impl Fn(usize, usize) -> f64) -> Band {
+        let n = times.len() - 1;
+        let mut w = Vec::with_capacity(n * m);
+        let mut cum = vec![0.0; (n + 1) * m];
+        for i in 0..n {
+            let h = times[i + 1] - times[i];
+            for e in 0..m {
+                let x = value(i, e).max(0.0);
+                w.push(x);
+                cum[(i + 1) * m + e] = cum[i * m + e] + x * h;
+            }
+        }
+        Band { cum, w }
+    }
+}
+
+impl Flt {
+    fn new(net: &Network) -> Flt {
+        let s = &net.signals;
+        let m = net.graph.m();
+        let mut times: Vec<f64> = s.times.iter().map(|d| d.nearest).collect();
+        times.push(s.end.nearest);
+        let n = s.len();
+        // Banded when some enclosure is wider than the few ulps of an inexact decimal.
+        let banded = s
+            .weights
+            .iter()
+            .flatten()
+            .any(|w| w.sup() - w.inf() > 1e-12 * w.sup().abs());
+        let bands = if banded {
+            vec![
+                Band::new(&times, m, |i, e| s.weights[i][e].inf()),
+                Band::new(&times, m, |i, e| s.weights[i][e].sup()),
+            ]
+        } else {
+            vec![Band::new(&times, m, |i, e| s.nominal[i][e])]
+        };
+        let period = s.periodic.then(|| times[n] - times[0]);
+        Flt {
+            times,
+            bands,
+            m,
+            period,
+        }
+    }
+
+    fn banded(&self) -> bool {
+        self.bands.len() > 1
+    }
+
+    /// `∫` over the whole horizon of band `b`, per edge.
+    fn total(&self, b: usize) -> &[f64] {
+        let (n, m) = (self.segments(), self.m);
+        &self.bands[b].cum[n * m..(n + 1) * m]
+    }
+
+    fn segments(&self) -> usize {
+        self.times.len() - 1
+    }
+
+    /// `∫_{t_0}^{x} w_e` of band `b` for every edge (periodic: wraps; finite: constant
+    /// outside).
+    fn cum_at(&self, b: usize, x: f64, out: &mut [f64]) {
+        let n = self.segments();
+        let m = self.m;
+        let (t0, tn) = (self.times[0], self.times[n]);
+        let mut x = x;
+        let mut wraps = 0.0;
+        if let Some(tau) = self.period {
+            let k = ((x - t0) / tau).floor();
+            x -= k * tau;
+            wraps = k;
+            if x >= tn {
+                x -= tau;
+                wraps += 1.0;
+            }
+            if x < t0 {
+                x += tau;
+                wraps -= 1.0;
+            }
+        } else {
+            x = x.clamp(t0, tn);
+        }
+        let j = match self.times.partition_point(|&t| t <= x) {
+            0 => 0,
+            k => (k - 1).min(n - 1),
+        };
+        let off = x - self.times[j];
+        let band = &self.bands[b];
+        let (c, w, total) = (
+            &band.cum[j * m..(j + 1) * m],
+            &band.w[j * m..(j + 1) * m],
+            &band.cum[n * m..(n + 1) * m],
+        );
+        for e in 0..m {
+            out[e] = c[e] + w[e] * off + wraps * total[e];
+        }
+    }
+
+    /// `∫_s^{s+T} w_e` of band `band` for every edge, into `out` (`tmp`: work space).
+    fn integrals(&self, band: usize, s: f64, t: f64, tmp: &mut [f64], out: &mut [f64]) {
+        self.cum_at(band, s + t, out);
+        self.cum_at(band, s, tmp);
+        for e in 0..self.m {
+            out[e] = (out[e] - tmp[e]).max(0.0);
+        }
+    }
+
+    /// Is `s` a window start for windows of length `t`?
+    fn in_domain(&self, s: f64, t: f64) -> bool {
+        self.period.is_some() || (s >= self.times[0] && s <= self.times[self.segments()] - t)
+    }
+
+    /// The breakpoint starts of window `t` (as `WindowProblem::candidates`, in floats).
+    fn starts(&self, t: f64, out: &mut Vec<f64>) {
+        out.clear();
+        let n = self.segments();
+        let times = &self.times;
+        match self.period {
+            Some(tau) => {
+                let t0 = times[0];
+                out.extend_from_slice(&times[..n]);
+                for &ti in &times[..n] {
+                    let x = ti - t;
+                    out.push(x - ((x - t0) / tau).floor() * tau);
+                }
+            }
+            None => {
+                let last = times[n] - t;
+                for &ti in &times[..=n] {
+                    if ti <= last {
+                        out.push(ti);
+                    }
+                    if ti - t >= times[0] && ti - t <= last {
+                        out.push(ti - t);
+                    }
+                }
+                out.push(times[0]);
+                out.push(last);
+            }
+        }
+    }
+}
+
+/// One spanning tree, ready for float gramians.
+struct TreeF {
+    edges: Vec<usize>,
+    p: usize,
+    /// Nonzeros `(row, ±1)` of each graph edge's column `r_e`.
+    cols: Vec<Vec<(usize, f64)>>,
+    /// `2 k λ_min(Λ)` and `k √p λ_max(Λ)`: `q = c1 μ₁ / (1 + c2 μ₂)²`.
+    c1: f64,
+    c2: f64,
+    /// Periodic: `λ_min`, `λ_max` of the whole period's gramian `M_τ`.
+    period_extremes: Option<(f64, f64)>,
+}
+
+impl TreeF {
+    /// The float rate for `μ₁`, `μ₂` (monotone: up in `μ₁`, down in `μ₂` and `T`). Also
+    /// used with bounds (`μ₁ = +∞`, `μ₂ = −∞` when nothing is known yet: then `q ≤ 1/2`).
+    fn rate(&self, mu1: f64, mu2: f64, t: f64) -> f64 {
+        let mu2 = mu2.max(0.0);
+        if mu1.is_nan() || mu1 <= 0.0 || mu1 <= ZERO_REL * mu2 {
+            return 0.0;
+        }
+        let d = 1.0 + self.c2 * mu2;
+        let q = if mu1.is_finite() {
+            (self.c1 * mu1 / (d * d)).min(0.5)
+        } else {
+            0.5
+        };
+        -(-q).ln_1p() / (2.0 * t)
+    }
+
+    fn gramian(&self, w: &[f64], m: &mut [f64]) {
+        let p = self.p;
+        m[..p * p].iter_mut().for_each(|x| *x = 0.0);
+        for (e, col) in self.cols.iter().enumerate() {
+            let we = w[e];
+            if we == 0.0 {
+                continue;
+            }
+            for &(a, sa) in col {
+                for &(b, sb) in col {
+                    m[a * p + b] += we * sa * sb;
+                }
+            }
+        }
+    }
+}
+
+/// `M − aI ≻ 0` (or `aI − M ≻ 0` when `neg`) by a float Cholesky.
+fn shifted_pd(m: &[f64], p: usize, a: f64, neg: bool, l: &mut [f64]) -> bool {
+    if !a.is_finite() {
+        return neg && a > 0.0;
+    }
+    for i in 0..p {
+        for j in 0..=i {
+            let v = m[i * p + j];
+            let v = if neg { -v } else { v };
+            l[i * p + j] = if i == j {
+                if neg {
+                    v + a
+                } else {
+                    v - a
+                }
+            } else {
+                v
+            };
+        }
+    }
+    for j in 0..p {
+        let mut d = l[j * p + j];
+        for k in 0..j {
+            d -= l[j * p + k] * l[j * p + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        l[j * p + j] = d;
+        for i in j + 1..p {
+            let mut v = l[i * p + j];
+            for k in 0..j {
+                v -= l[i * p + k] * l[j * p + k];
+            }
+            l[i * p + j] = v / d;
+        }
+    }
+    true
+}
+
+/// `(λ_min, λ_max)` of a symmetric `p × p` matrix (float).
+fn eig_extremes(m: &[f64], p: usize) -> (f64, f64) {
+    match p {
+        1 => (m[0], m[0]),
+        2 => {
+            let (a, b, d) = (m[0], m[1], m[3]);
+            let mean = 0.5 * (a + d);
+            let r = (0.5 * (a - d)).hypot(b);
+            let hi = mean + r;
+            let det = a * d - b * b;
+            let lo = if hi > 0.0 { det / hi } else { mean - r };
+            (lo.min(hi), hi)
+        }
+        _ => {
+            let ev = DMatrix::from_row_slice(p, p, &m[..p * p]).symmetric_eigenvalues();
+            (ev.min(), ev.max())
+        }
+    }
+}
+
+/// Running `min λ_min` and `max λ_max` over gramians, with the starts attaining them.
+struct Extremes {
+    mu1: f64,
+    mu2: f64,
+    arg1: f64,
+    arg2: f64,
+}
+
+impl Extremes {
+    fn new() -> Self {
+        Extremes {
+            mu1: f64::INFINITY,
+            mu2: f64::NEG_INFINITY,
+            arg1: f64::NAN,
+            arg2: f64::NAN,
+        }
+    }
+
+    /// Takes `M(s)` into account (`λ_min` of `m_lo` for `μ₁` when `lo`, `λ_max` of `m_hi`
+    /// for `μ₂` when `hi`; `same` when they are one matrix); true when `μ₁` or `μ₂` moved.
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        m_lo: &[f64],
+        m_hi: &[f64],
+        same: bool,
+        p: usize,
+        s: f64,
+        l: &mut [f64],
+        lo: bool,
+        hi: bool,
+    ) -> bool {
+        let need_lo = lo && !shifted_pd(m_lo, p, self.mu1, false, l);
+        let need_hi = hi && !shifted_pd(m_hi, p, self.mu2, true, l);
+        if !(need_lo || need_hi) {
+            return false;
+        }
+        let (a, b) = if same {
+            eig_extremes(m_lo, p)
+        } else {
+            (
+                if need_lo {
+                    eig_extremes(m_lo, p).0
+                } else {
+                    f64::INFINITY
+                },
+                if need_hi {
+                    eig_extremes(m_hi, p).1
+                } else {
+                    f64::NEG_INFINITY
+                },
+            )
+        };
+        let mut moved = false;
+        if lo && a < self.mu1 {
+            self.mu1 = a;
+            self.arg1 = s;
+            moved = true;
+        }
+        if hi && b > self.mu2 {
+            self.mu2 = b;
+            self.arg2 = s;
+            moved = true;
+        }
+        moved
+    }
+}
+
+/// The incumbent: float rate and (tree index, window index).
+#[derive(Clone, Copy, Debug)]
+struct Best {
+    rate: f64,
+    at: Option<(usize, usize)>,
+}
+
+impl Best {
+    fn none() -> Best {
+        Best {
+            rate: 0.0,
+            at: None,
+        }
+    }
+}
+
+/// A branch-and-bound node: an upper bound on the rate of tree `tree` over windows `a..=b`.
+struct Node {
+    ub: f64,
+    tree: usize,
+    a: usize,
+    b: usize,
+}
+
+impl PartialEq for Node {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Highest bound first; ties: lower tree index, then earlier windows.
+        self.ub
+            .total_cmp(&o.ub)
+            .then(o.tree.cmp(&self.tree))
+            .then(o.a.cmp(&self.a))
+    }
+}
+
+struct Search<'a> {
+    net: &'a Network,
+    sig: Flt,
+    /// Candidate windows, ascending.
+    windows: Vec<f64>,
+    k: f64,
+    fixed_probes: Vec<f64>,
+    adaptive: Vec<f64>,
+    next_adaptive: usize,
+    scans: usize,
+    // Work buffers.
+    tmp: Vec<f64>,
+    ints: Vec<f64>,
+    /// Gramians of the lower (or only) and upper band.
+    mat: Vec<f64>,
+    mat_hi: Vec<f64>,
+    chol: Vec<f64>,
+    starts: Vec<f64>,
+}
+
+impl<'a> Search<'a> {
+    fn new(net: &'a Network) -> Search<'a> {
+        let sig = Flt::new(net);
+        let n = sig.segments();
+        let times = &sig.times;
+        let t0 = times[0];
+        let mut windows: Vec<f64> = Vec::with_capacity(n + 1);
+        let horizon_lo = (net.signals.end.enclosure - net.signals.times[0].enclosure).inf();
+        for &tj in &times[1..] {
+            let mut t = tj - t0;
+            if sig.period.is_none() {
+                // The window must provably fit the horizon.
+                let mut tries = 0;
+                while t > horizon_lo && tries < 8 {
+                    t = next_down(t);
+                    tries += 1;
+                }
+                if t > horizon_lo {
+                    continue;
+                }
+            }
+            if t > 0.0 && windows.last().is_none_or(|&l| t > l) {
+                windows.push(t);
+            }
+        }
+        if let Some(tau) = sig.period {
+            windows.push(2.0 * tau);
+        }
+        let span = times[n] - t0;
+        let fixed_probes = (0..FIXED_PROBES)
+            .map(|i| t0 + span * i as f64 / FIXED_PROBES as f64)
+            .collect();
+        let p = net.graph.n().saturating_sub(1);
+        let m = net.graph.m();
+        Search {
+            net,
+            sig,
+            windows,
+            k: net.gain.nearest,
+            fixed_probes,
+            adaptive: Vec::with_capacity(ADAPTIVE_PROBES),
+            next_adaptive: 0,
+            scans: 0,
+            tmp: vec![0.0; m],
+            ints: vec![0.0; m],
+            mat: vec![0.0; p * p],
+            mat_hi: vec![0.0; p * p],
+            chol: vec![0.0; p * p],
+            starts: Vec::new(),
+        }
+    }
+
+    fn tree(&mut self, edges: Vec<usize>) -> TreeF {
+        let graph = &self.net.graph;
+        let coords = TreeCoords::new(graph, &edges);
+        let p = coords.p();
+        let cols = (0..graph.m())
+            .map(|e| {
+                (0..p)
+                    .filter(|&a| coords.r[a][e] != 0)
+                    .map(|a| (a, coords.r[a][e] as f64))
+                    .collect()
+            })
+            .collect();
+        let le: Vec<f64> = coords.le.iter().flatten().map(|&x| x as f64).collect();
+        let (lmin, lmax) = eig_extremes(&le, p);
+        let mut t = TreeF {
+            edges,
+            p,
+            cols,
+            c1: 2.0 * self.k * lmin,
+            c2: self.k * (p as f64).sqrt() * lmax,
+            period_extremes: None,
+        };
+        if self.sig.period.is_some() {
+            let last = self.sig.bands.len() - 1;
+            t.gramian(self.sig.total(0), &mut self.mat);
+            let lo = eig_extremes(&self.mat, p).0;
+            t.gramian(self.sig.total(last), &mut self.mat);
+            let hi = eig_extremes(&self.mat, p).1;
+            t.period_extremes = Some((lo, hi));
+        }
+        t
+    }
+
+    fn add_probe(&mut self, s: f64) {
+        if !s.is_finite() || self.adaptive.contains(&s) || self.fixed_probes.contains(&s) {
+            return;
+        }
+        if self.adaptive.len() < ADAPTIVE_PROBES {
+            self.adaptive.push(s);
+        } else {
+            self.adaptive[self.next_adaptive] = s;
+            self.next_adaptive = (self.next_adaptive + 1) % ADAPTIVE_PROBES;
+        }
+    }
+
+    /// Gramians of `tree` for the window `[s, s + t]` into `self.mat` (lower band or nominal)
+    /// and, when banded and `upper`, `self.mat_hi` (upper band).
+    fn gramian_at(&mut self, tree: &TreeF, s: f64, t: f64, lower: bool, upper: bool) {
+        if lower || !self.sig.banded() {
+            self.sig.integrals(0, s, t, &mut self.tmp, &mut self.ints);
+            tree.gramian(&self.ints, &mut self.mat);
+        }
+        if upper && self.sig.banded() {
+            self.sig.integrals(1, s, t, &mut self.tmp, &mut self.ints);
+            tree.gramian(&self.ints, &mut self.mat_hi);
+        }
+    }
+
+    /// Takes the gramians just computed into `ex`.
+    fn push(&mut self, ex: &mut Extremes, p: usize, s: f64, lo: bool, hi: bool) -> bool {
+        let same = !self.sig.banded();
+        let m_hi = if same { &self.mat } else { &self.mat_hi };
+        ex.push(&self.mat, m_hi, same, p, s, &mut self.chol, lo, hi)
+    }
+
+    /// Upper bound on the float rate of `tree` for every window `a..=b` (module doc); stops
+    /// early once it is at most `floor`.
+    fn range_bound(&mut self, tree: &TreeF, a: usize, b: usize, floor: f64) -> f64 {
+        let (ta, tb) = (self.windows[a], self.windows[b]);
+        let p = tree.p;
+        let mut ex = Extremes::new();
+        if let (Some(tau), Some((lo, hi))) = (self.sig.period, tree.period_extremes) {
+            ex.mu1 = tb / tau * lo;
+            ex.mu2 = ta / tau * hi;
+        }
+        if tree.rate(ex.mu1, ex.mu2, ta) <= floor {
+            return tree.rate(ex.mu1, ex.mu2, ta);
+        }
+        let probes: Vec<f64> = self
+            .adaptive
+            .iter()
+            .chain(&self.fixed_probes)
+            .copied()
+            .collect();
+        for s in probes {
+            if !self.sig.in_domain(s, tb) {
+                continue;
+            }
+            self.gramian_at(tree, s, tb, true, false);
+            let moved1 = self.push(&mut ex, p, s, true, false);
+            self.gramian_at(tree, s, ta, false, true);
+            let moved2 = self.push(&mut ex, p, s, false, true);
+            if (moved1 || moved2) && tree.rate(ex.mu1, ex.mu2, ta) <= floor {
+                break;
+            }
+        }
+        tree.rate(ex.mu1, ex.mu2, ta)
+    }
+
+    /// Float rate of (tree, window `j`) over every breakpoint start, or `None` as soon as it
+    /// is provably (in floats) at most `floor`.
+    fn scan(&mut self, tree: &TreeF, j: usize, floor: f64) -> Option<f64> {
+        self.scans += 1;
+        let t = self.windows[j];
+        let p = tree.p;
+        let mut starts = std::mem::take(&mut self.starts);
+        starts.clear();
+        starts.extend(
+            self.adaptive
+                .iter()
+                .chain(&self.fixed_probes)
+                .copied()
+                .filter(|&s| self.sig.in_domain(s, t)),
+        );
+        let probes = starts.len();
+        let mut cands = Vec::new();
+        self.sig.starts(t, &mut cands);
+        starts.extend_from_slice(&cands);
+        let mut ex = Extremes::new();
+        let mut result = None;
+        let mut aborted = false;
+        for (i, &s) in starts.iter().enumerate() {
+            self.gramian_at(tree, s, t, true, true);
+            if self.push(&mut ex, p, s, true, true) && tree.rate(ex.mu1, ex.mu2, t) <= floor {
+                aborted = true;
+                // Keep the start that killed this pair: it likely kills its neighbours.
+                if i >= probes {
+                    result = Some(s);
+                }
+                break;
+            }
+        }
+        self.starts = starts;
+        if let Some(s) = result {
+            self.add_probe(s);
+        }
+        if aborted {
+            return None;
+        }
+        self.add_probe(ex.arg1);
+        self.add_probe(ex.arg2);
+        Some(tree.rate(ex.mu1, ex.mu2, t))
+    }
+
+    /// Best-first branch and bound over `trees × windows`, starting from `incumbent`.
+    fn branch_and_bound(
+        &mut self,
+        trees: &[TreeF],
+        mut best: Best,
+        excluded: &HashSet<(usize, usize)>,
+    ) -> Best {
+        let w = self.windows.len();
+        let mut heap = BinaryHeap::new();
+        for (ti, tree) in trees.iter().enumerate() {
+            let ub = self.range_bound(tree, 0, w - 1, best.rate);
+            if ub > best.rate {
+                heap.push(Node {
+                    ub,
+                    tree: ti,
+                    a: 0,
+                    b: w - 1,
+                });
+            }
+        }
+        while let Some(node) = heap.pop() {
+            if node.ub <= best.rate {
+                break;
+            }
+            let tree = &trees[node.tree];
+            if node.b - node.a < 2 {
+                for j in node.a..=node.b {
+                    if excluded.contains(&(node.tree, j)) {
+                        continue;
+                    }
+                    if let Some(r) = self.scan(tree, j, best.rate) {
+                        if r > best.rate {
+                            best = Best {
+                                rate: r,
+                                at: Some((node.tree, j)),
+                            };
+                        }
+                    }
+                }
+                continue;
+            }
+            let mid = node.a + (node.b - node.a) / 2;
+            for (a, b) in [(node.a, mid), (mid + 1, node.b)] {
+                let ub = self.range_bound(tree, a, b, best.rate).min(node.ub);
+                if ub > best.rate {
+                    heap.push(Node {
+                        ub,
+                        tree: node.tree,
+                        a,
+                        b,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    /// Local search from `start`: accept the first edge swap whose tree (windows optimised)
+    /// beats the incumbent, until no swap does. Returns the final tree and the number of
+    /// distinct trees examined.
+    fn local_search(&mut self, start: Vec<usize>) -> (TreeF, usize) {
+        let none = HashSet::new();
+        let mut cur = self.tree(start);
+        let mut best = self.branch_and_bound(std::slice::from_ref(&cur), Best::none(), &none);
+        let mut visited: HashSet<Vec<usize>> = HashSet::new();
+        visited.insert(cur.edges.clone());
+        let net = self.net;
+        let graph = &net.graph;
+        let mut moves = 0;
+        'outer: while moves < MAX_LOCAL_MOVES && visited.len() < MAX_LOCAL_TREES {
+            let in_tree: Vec<bool> = (0..graph.m()).map(|e| cur.edges.contains(&e)).collect();
+            for f in (0..graph.m()).filter(|&f| !in_tree[f]) {
+                for e in tree_path(graph, &cur.edges, graph.edges[f].head, graph.edges[f].tail) {
+                    let mut cand: Vec<usize> = cur
+                        .edges
+                        .iter()
+                        .copied()
+                        .filter(|&x| x != e)
+                        .chain([f])
+                        .collect();
+                    cand.sort_unstable();
+                    if !visited.insert(cand.clone()) {
+                        continue;
+                    }
+                    let tf = self.tree(cand);
+                    let b = Best {
+                        rate: best.rate,
+                        at: None,
+                    };
+                    let b = self.branch_and_bound(std::slice::from_ref(&tf), b, &none);
+                    if b.at.is_some() && b.rate > best.rate {
+                        best = b;
+                        cur = tf;
+                        moves += 1;
+                        continue 'outer;
+                    }
+                    if visited.len() >= MAX_LOCAL_TREES {
+                        break 'outer;
+                    }
+                }
+            }
+            break;
+        }
+        (cur, visited.len())
+    }
+}
+
+/// Tree edges on the path between `u` and `v` in the spanning tree `tree`.
+fn tree_path(graph: &Graph, tree: &[usize], u: usize, v: usize) -> Vec<usize> {
+    let n = graph.n();
+    let mut adj: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for &e in tree {
+        let ed = &graph.edges[e];
+        adj[ed.head].push((ed.tail, e));
+        adj[ed.tail].push((ed.head, e));
+    }
+    let mut prev: Vec<Option<(usize, usize)>> = vec![None; n];
+    let mut seen = vec![false; n];
+    let mut stack = vec![u];
+    seen[u] = true;
+    while let Some(x) = stack.pop() {
+        if x == v {
+            break;
+        }
+        for &(y, e) in &adj[x] {
+            if !seen[y] {
+                seen[y] = true;
+                prev[y] = Some((x, e));
+                stack.push(y);
+            }
+        }
+    }
+    let mut path = Vec::new();
+    let mut x = v;
+    while x != u {
+        let Some((y, e)) = prev[x] else { break };
+        path.push(e);
+        x = y;
+    }
+    path
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Edge;
+
+    fn graph(n: usize, edges: &[(usize, usize)]) -> Graph {
+        Graph {
+            nodes: (0..n).map(|i| format!("v{i}")).collect(),
+            edges: edges
+                .iter()
+                .enumerate()
+                .map(|(i, &(h, t))| Edge {
+                    name: format!("e{}", i + 1),
+                    head: h,
+                    tail: t,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn kirchhoff_matches_enumeration() {
+        // The paper graph: 8 spanning trees.
+        let g = graph(4, &[(0, 1), (1, 2), (2, 3), (3, 1), (0, 2)]);
+        assert!((spanning_tree_count(&g) - 8.0).abs() < 1e-9);
+        let trees = enumerate_spanning_trees(&g, 100).unwrap();
+        assert_eq!(trees.len(), 8);
+        for t in &trees {
+            g.check_spanning_tree(t).unwrap();
+        }
+        // K_5: 5^3 = 125; cap below the count refuses.
+        let k5: Vec<(usize, usize)> = (0..5)
+            .flat_map(|a| (a + 1..5).map(move |b| (a, b)))
+            .collect();
+        let g5 = graph(5, &k5);
+        assert!((spanning_tree_count(&g5) - 125.0).abs() < 1e-9);
+        assert_eq!(enumerate_spanning_trees(&g5, 1000).unwrap().len(), 125);
+        assert!(enumerate_spanning_trees(&g5, 124).is_none());
+        // Parallel edges count separately; a disconnected graph has none.
+        let gp = graph(2, &[(0, 1), (1, 0)]);
+        assert!((spanning_tree_count(&gp) - 2.0).abs() < 1e-12);
+        assert_eq!(enumerate_spanning_trees(&gp, 10).unwrap().len(), 2);
+        // A path (pivots down to 1/(n−1)) and a cycle.
+        let path: Vec<(usize, usize)> = (0..11).map(|i| (i, i + 1)).collect();
+        assert!((spanning_tree_count(&graph(12, &path)) - 1.0).abs() < 1e-9);
+        let cycle: Vec<(usize, usize)> = (0..7).map(|i| (i, (i + 1) % 7)).collect();
+        assert!((spanning_tree_count(&graph(7, &cycle)) - 7.0).abs() < 1e-9);
+        assert_eq!(
+            enumerate_spanning_trees(&graph(7, &cycle), 10)
+                .unwrap()
+                .len(),
+            7
+        );
+        let gd = graph(3, &[(0, 1)]);
+        assert_eq!(spanning_tree_count(&gd), 0.0);
+        assert!(enumerate_spanning_trees(&gd, 10).unwrap().is_empty());
+    }
+
+    #[test]
+    fn eigen_extremes_small() {
+        let m = [2.0, 1.0, 1.0, 2.0];
+        let (lo, hi) = eig_extremes(&m, 2);
+        assert!((lo - 1.0).abs() < 1e-15 && (hi - 3.0).abs() < 1e-15);
+        let mut l = [0.0; 4];
+        assert!(shifted_pd(&m, 2, 0.99, false, &mut l));
+        assert!(!shifted_pd(&m, 2, 1.01, false, &mut l));
+        assert!(shifted_pd(&m, 2, 3.01, true, &mut l));
+        assert!(!shifted_pd(&m, 2, 2.99, true, &mut l));
+    }
+}
