@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::bounds::choice::{default_tree, default_windows};
+use crate::bounds::paper_best::{paper_best, PaperBest};
 use crate::bounds::transition::{grid_transitions, transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
 use crate::certificate::writer::build_certificate;
@@ -55,6 +56,8 @@ pub struct Certified {
     pub network: Network,
     pub analysis: PaperAnalysis,
     pub transitions: TransitionRates,
+    /// The paper's formula maximised over trees and windows.
+    pub paper_best: Option<PaperBest>,
     pub optimized: Option<Optimized>,
     pub certificate: Certificate,
     pub tree_source: &'static str,
@@ -110,14 +113,23 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
     let transitions = transition_rates(&net, &cum, &analysis);
+    let best = paper_best(&net, &cum);
     let optimized = args
         .optimize
         .then(|| optimize(&net, &cum, &analysis, &transitions));
-    let certificate = build_certificate(&net, &analysis, &transitions, optimized.as_ref(), &out);
+    let certificate = build_certificate(
+        &net,
+        &analysis,
+        &transitions,
+        best.as_ref(),
+        optimized.as_ref(),
+        &out,
+    );
     Ok(Certified {
         network: net,
         analysis,
         transitions,
+        paper_best: best,
         optimized,
         certificate,
         tree_source,

@@ -454,7 +454,7 @@ fn rate_claim_removed_still_holds() {
     assert!(r
         .results
         .iter()
-        .all(|c| !c.claim.starts_with("rates.paper")));
+        .all(|c| !c.claim.starts_with("rates.paper ∈")));
 }
 
 // --- assumptions -----------------------------------------------------------------------------

@@ -185,3 +185,44 @@ fn gramian_claim_and_witness_are_checked() {
     });
     assert!(r.unwrap().contains("no gramian witness"));
 }
+
+#[test]
+fn paper_best_claim_and_witness_are_checked() {
+    assert_eq!(verdict("pb-ok", "rates.paper_best ∈", |_| {}), None);
+    let r = verdict("pb-rate", "rates.paper_best ∈", |v| {
+        scale(&mut v["rates"]["paper_best"]["lower"], 1.01)
+    });
+    assert!(r.unwrap().contains("rate proved only ≥"));
+    // The witness's μ₁ raised: its own line is refused, and the rate depends on it.
+    let r = verdict("pb-mu1", "rates.paper_best: pe.mu1 ≥", |v| {
+        scale(
+            &mut v["rates"]["paper_best"]["witness"]["paper_best"]["pe"]["mu1"]["lower"],
+            1.01,
+        )
+    });
+    assert!(r.unwrap().contains("not provably positive definite"));
+    let r = verdict("pb-mu1-rate", "rates.paper_best ∈", |v| {
+        scale(
+            &mut v["rates"]["paper_best"]["witness"]["paper_best"]["pe"]["mu1"]["lower"],
+            1.01,
+        )
+    });
+    assert!(r.unwrap().contains("depends on a refused"));
+    // A tree that is not spanning, and another (valid) tree the constants do not belong to.
+    let r = verdict("pb-tree", "rates.paper_best ∈", |v| {
+        v["rates"]["paper_best"]["witness"]["paper_best"]["tree"] = serde_json::json!(["e1", "e2"])
+    });
+    assert!(r.unwrap().contains("witness tree"));
+    let r = verdict("pb-tree2", "rates.paper_best ∈", |v| {
+        v["rates"]["paper_best"]["witness"]["paper_best"]["tree"] =
+            serde_json::json!(["e1", "e2", "e3"])
+    });
+    assert!(r.unwrap().contains("depends on a refused"));
+    // Half the window: μ₁ = 0 there, the witness constants are false.
+    let r = verdict("pb-window", "rates.paper_best ∈", |v| {
+        let w = &mut v["rates"]["paper_best"]["witness"]["paper_best"]["window"];
+        scale(&mut w["lower"], 0.5);
+        scale(&mut w["upper"], 0.5);
+    });
+    assert!(r.is_some());
+}

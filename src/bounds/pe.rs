@@ -92,27 +92,22 @@ fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
     }
 }
 
-/// A float window start inside the candidate interval `s` and provably in the domain.
+/// A float window start inside (or next to) the candidate interval `s` and provably in the
+/// domain: the candidate's own floats when they qualify, else the candidate clamped into the
+/// provable part of the domain `[sup t_0, inf(t_N − T)]` (ends of a finite horizon).
 fn witness_start(pb: &WindowProblem<'_>, s: Interval) -> f64 {
     for x in [s.mid(), s.sup(), s.inf()] {
         if pb.start_in_domain(x) {
             return x;
         }
     }
-    // Nudge inward (finite horizon ends): the nearest provable start.
-    let mut x = s.mid();
-    for _ in 0..8 {
-        x = crate::model::decimal::next_up(x);
-        if pb.start_in_domain(x) {
-            return x;
-        }
+    let times = &pb.cum.times;
+    let lo = times[0].sup();
+    let hi = (times[times.len() - 1] - pb.window).inf();
+    let x = s.mid().clamp(lo.min(hi), hi);
+    if pb.start_in_domain(x) {
+        x
+    } else {
+        s.mid()
     }
-    let mut x = s.mid();
-    for _ in 0..8 {
-        x = crate::model::decimal::next_down(x);
-        if pb.start_in_domain(x) {
-            return x;
-        }
-    }
-    s.mid()
 }

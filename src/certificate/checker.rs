@@ -16,7 +16,7 @@ use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
-    silent_window, WindowProblem,
+    silent_window, PeRefusal, WindowProblem,
 };
 use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
@@ -26,7 +26,9 @@ use crate::rigor::transition::{
 };
 use crate::rigor::window::CumulativeIntegrals;
 
-use super::format::{Bound, Certificate, RateClaim, Witness, SCHEMA};
+use super::format::{
+    Bound, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim, Witness, SCHEMA,
+};
 
 /// The verdict on one claim.
 #[derive(Clone, Debug, PartialEq)]
@@ -200,116 +202,31 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     let coords = TreeCoords::new(&net.graph, &tree);
     let p = coords.p();
 
-    // λ(Λ): eigenvalues of the exact integer matrix L_e.
-    let le = integer_matrix(&coords.le);
-    let (_, vecs) = float_eigen(&le);
-    let v_min: Vec<f64> = vecs.column(0).iter().copied().collect();
-    let v_max: Vec<f64> = vecs.column(p - 1).iter().copied().collect();
+    // λ(Λ), then the PE constants over all window starts, then the paper's rate from them.
     let l = &cert.lambda;
-    let mut lambda_ok = c.push(
-        format!("lambda.min ≥ {}", l.min.lower),
-        (!prove_lambda_min_above(&le, l.min.lower))
-            .then(|| "L_e − lower·I is not provably positive definite".into()),
-    );
-    lambda_ok &= c.push(
-        format!("lambda.min ≤ {}", l.min.upper),
-        upper_refusal(rayleigh(&le, &v_min).sup(), l.min.upper),
-    );
-    lambda_ok &= c.push(
-        format!("lambda.max ≤ {}", l.max.upper),
-        (!prove_lambda_max_below(&le, l.max.upper))
-            .then(|| "upper·I − L_e is not provably positive definite".into()),
-    );
-    lambda_ok &= c.push(
-        format!("lambda.max ≥ {}", l.max.lower),
-        lower_refusal(rayleigh(&le, &v_max).inf(), l.max.lower),
-    );
-
-    // PE constants over all window starts.
+    let lambda_ok = prove_lambda(&mut c, "", &coords, l);
     let cum = CumulativeIntegrals::new(&net.signals);
     let pb = WindowProblem {
         cum: &cum,
         coords: &coords,
         window,
     };
-    let starts = pb.candidates().len();
     let pe = &cert.pe;
-    let mut pe_ok = c.push(
-        format!(
-            "pe.mu1 ≥ {} (all {starts} breakpoint window starts)",
-            pe.mu1.lower
-        ),
-        prove_mu1_at_least(&pb, pe.mu1.lower).err().map(|r| {
-            format!(
-                "{} at t₀ ∈ [{}, {}]",
-                r.reason,
-                r.start.inf(),
-                r.start.sup()
-            )
-        }),
-    );
-    pe_ok &= c.push(
-        format!("pe.mu1 ≤ {} (window start {})", pe.mu1.upper, pe.mu1.start),
-        {
-            let rayleigh = if pb.start_in_domain(pe.mu1.start) {
-                upper_refusal(mu1_upper_at(&pb, pe.mu1.start), pe.mu1.upper)
-            } else {
-                Some("the witness start is not a window start of the signals".into())
-            };
-            // Failing that, a breakpoint window that is exactly singular proves μ₁ = 0.
-            rayleigh.filter(|_| !(pe.mu1.upper >= 0.0 && silent_window(&pb).is_some()))
-        },
-    );
-    pe_ok &= c.push(
-        format!(
-            "pe.mu2 ≤ {} (all {starts} breakpoint window starts)",
-            pe.mu2.upper
-        ),
-        prove_mu2_at_most(&pb, pe.mu2.upper).err().map(|r| {
-            format!(
-                "{} at t₀ ∈ [{}, {}]",
-                r.reason,
-                r.start.inf(),
-                r.start.sup()
-            )
-        }),
-    );
-    pe_ok &= c.push(
-        format!("pe.mu2 ≥ {} (window start {})", pe.mu2.lower, pe.mu2.start),
-        if pb.start_in_domain(pe.mu2.start) {
-            lower_refusal(mu2_lower_at(&pb, pe.mu2.start), pe.mu2.lower)
-        } else {
-            Some("the witness start is not a window start of the signals".into())
-        },
-    );
-
-    // Rates, from the constants just proved.
+    let pe_ok = prove_pe(&mut c, "", &pb, pe);
     if let Some(claim) = &cert.rates.paper {
-        let name = "rates.paper";
-        let refusal = if !(lambda_ok && pe_ok) {
-            Some("depends on a refused lambda or pe claim".to_string())
-        } else if pe.mu1.lower <= 0.0 {
-            Some("the paper's theorem needs μ₁ > 0".to_string())
-        } else {
-            let q = paper_q(
-                gain,
-                iv(l.min.lower, l.min.upper),
-                iv(l.max.lower, l.max.upper),
-                iv(pe.mu1.lower, pe.mu1.upper),
-                iv(pe.mu2.lower, pe.mu2.upper),
-                p,
-            );
-            rate_refusal(
-                claim,
-                paper_rate(q, window),
-                paper_constant(
-                    iv(l.min.lower, l.min.upper),
-                    iv(l.max.lower, l.max.upper),
-                    q,
-                ),
-            )
+        let refusal = paper_refusal(claim, lambda_ok && pe_ok, gain, l, pe, p, window);
+        push_rate(&mut c, "rates.paper", claim, refusal);
+    }
+
+    // The paper's formula for another tree and window: its own constants, proved alike.
+    if let Some(claim) = &cert.rates.paper_best {
+        let refusal = match &claim.witness {
+            Some(Witness::PaperBest(w)) => {
+                paper_best_refusal(&mut c, claim, w, &net, &cum, gain, horizon)
+            }
+            _ => Some("no paper_best witness (tree, window, constants) given".into()),
         };
-        push_rate(&mut c, name, claim, refusal);
+        push_rate(&mut c, "rates.paper_best", claim, refusal);
     }
 
     // Transition-based rates: one set of grid transitions, re-enclosed from the inputs.
@@ -452,6 +369,159 @@ fn contraction_refusal(
     }
     let (rate, constant) = contraction_rate(w.rho, w.c1, w.c2, window, waits);
     rate_refusal(claim, rate, constant)
+}
+
+/// Proves the four `λ(Λ)` claims for the tree; claim names start with `prefix`.
+fn prove_lambda(c: &mut Claims, prefix: &str, coords: &TreeCoords, l: &LambdaClaims) -> bool {
+    let p = coords.p();
+    let le = integer_matrix(&coords.le);
+    let (_, vecs) = float_eigen(&le);
+    let v_min: Vec<f64> = vecs.column(0).iter().copied().collect();
+    let v_max: Vec<f64> = vecs.column(p - 1).iter().copied().collect();
+    let mut ok = c.push(
+        format!("{prefix}lambda.min ≥ {}", l.min.lower),
+        (!prove_lambda_min_above(&le, l.min.lower))
+            .then(|| "L_e − lower·I is not provably positive definite".into()),
+    );
+    ok &= c.push(
+        format!("{prefix}lambda.min ≤ {}", l.min.upper),
+        upper_refusal(rayleigh(&le, &v_min).sup(), l.min.upper),
+    );
+    ok &= c.push(
+        format!("{prefix}lambda.max ≤ {}", l.max.upper),
+        (!prove_lambda_max_below(&le, l.max.upper))
+            .then(|| "upper·I − L_e is not provably positive definite".into()),
+    );
+    ok &= c.push(
+        format!("{prefix}lambda.max ≥ {}", l.max.lower),
+        lower_refusal(rayleigh(&le, &v_max).inf(), l.max.lower),
+    );
+    ok
+}
+
+/// Proves the four PE claims (`μ₁`, `μ₂` both sides) over all window starts.
+fn prove_pe(c: &mut Claims, prefix: &str, pb: &WindowProblem<'_>, pe: &PeClaims) -> bool {
+    let starts = pb.candidates().len();
+    let at = |r: PeRefusal| {
+        format!(
+            "{} at t₀ ∈ [{}, {}]",
+            r.reason,
+            r.start.inf(),
+            r.start.sup()
+        )
+    };
+    let not_a_start = || Some("the witness start is not a window start of the signals".into());
+    let mut ok = c.push(
+        format!(
+            "{prefix}pe.mu1 ≥ {} (all {starts} breakpoint window starts)",
+            pe.mu1.lower
+        ),
+        prove_mu1_at_least(pb, pe.mu1.lower).err().map(at),
+    );
+    ok &= c.push(
+        format!(
+            "{prefix}pe.mu1 ≤ {} (window start {})",
+            pe.mu1.upper, pe.mu1.start
+        ),
+        {
+            let rayleigh = if pb.start_in_domain(pe.mu1.start) {
+                upper_refusal(mu1_upper_at(pb, pe.mu1.start), pe.mu1.upper)
+            } else {
+                not_a_start()
+            };
+            // Failing that, a breakpoint window that is exactly singular proves μ₁ = 0.
+            rayleigh.filter(|_| !(pe.mu1.upper >= 0.0 && silent_window(pb).is_some()))
+        },
+    );
+    ok &= c.push(
+        format!(
+            "{prefix}pe.mu2 ≤ {} (all {starts} breakpoint window starts)",
+            pe.mu2.upper
+        ),
+        prove_mu2_at_most(pb, pe.mu2.upper).err().map(at),
+    );
+    ok &= c.push(
+        format!(
+            "{prefix}pe.mu2 ≥ {} (window start {})",
+            pe.mu2.lower, pe.mu2.start
+        ),
+        if pb.start_in_domain(pe.mu2.start) {
+            lower_refusal(mu2_lower_at(pb, pe.mu2.start), pe.mu2.lower)
+        } else {
+            not_a_start()
+        },
+    );
+    ok
+}
+
+/// The paper's rate and constant from proved `λ` and `μ` enclosures.
+fn paper_refusal(
+    claim: &RateClaim,
+    constants_ok: bool,
+    gain: Interval,
+    l: &LambdaClaims,
+    pe: &PeClaims,
+    p: usize,
+    window: Interval,
+) -> Option<String> {
+    if !constants_ok {
+        return Some("depends on a refused lambda or pe claim".to_string());
+    }
+    if pe.mu1.lower <= 0.0 {
+        return Some("the paper's theorem needs μ₁ > 0".to_string());
+    }
+    let (lmin, lmax) = (iv(l.min.lower, l.min.upper), iv(l.max.lower, l.max.upper));
+    let q = paper_q(
+        gain,
+        lmin,
+        lmax,
+        iv(pe.mu1.lower, pe.mu1.upper),
+        iv(pe.mu2.lower, pe.mu2.upper),
+        p,
+    );
+    rate_refusal(claim, paper_rate(q, window), paper_constant(lmin, lmax, q))
+}
+
+/// `rates.paper_best`: the witness's tree must be a spanning tree and its window a window of
+/// the signals; its `λ` and `μ` claims are proved like the main ones (their lines are prefixed
+/// `rates.paper_best: `), then the formula.
+fn paper_best_refusal(
+    c: &mut Claims,
+    claim: &RateClaim,
+    w: &PaperBestWitness,
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    horizon: Interval,
+) -> Option<String> {
+    let tree = match tree_indices(net, &w.tree) {
+        Ok(t) => t,
+        Err(e) => return Some(format!("witness tree: {e}")),
+    };
+    let Some(window) = positive_interval(&w.window) else {
+        return Some("witness window is not a positive interval".into());
+    };
+    if !net.signals.periodic && window.inf() > horizon.sup() {
+        return Some("witness window is longer than the horizon".into());
+    }
+    let coords = TreeCoords::new(&net.graph, &tree);
+    let prefix = "rates.paper_best: ";
+    let lambda_ok = prove_lambda(c, prefix, &coords, &w.lambda);
+    let pb = WindowProblem {
+        cum,
+        coords: &coords,
+        window,
+    };
+    let pe_ok = prove_pe(c, prefix, &pb, &w.pe);
+    paper_refusal(
+        claim,
+        lambda_ok && pe_ok,
+        gain,
+        &w.lambda,
+        &w.pe,
+        coords.p(),
+        window,
+    )
 }
 
 fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, refusal: Option<String>) {

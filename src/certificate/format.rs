@@ -102,6 +102,23 @@ pub enum Witness {
     Gramian(GramianWitness),
     /// A periodic chain of pieces and metrics (`rigor::chain`).
     Chain(crate::rigor::chain::ChainWitness),
+    /// The paper's formula for another tree and window, with that pair's own constants.
+    PaperBest(PaperBestWitness),
+}
+
+/// Witness of `rates.paper_best`: the tree and window that maximise the paper's formula, and
+/// the `λ` and `μ` claims for them (each proved like the main ones).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperBestWitness {
+    pub tree: Vec<String>,
+    pub window: Bound,
+    pub lambda: LambdaClaims,
+    pub pe: PeClaims,
+    /// How the pair was found (informational): every spanning tree, or a local search.
+    pub exhaustive: bool,
+    pub trees_searched: usize,
+    pub windows_searched: usize,
 }
 
 /// Witness of the exact-gramian claim: `‖δ₀‖² − ‖Φ_jδ₀‖² ≥ γ‖x_T₀‖²` for every grid window.
@@ -152,6 +169,9 @@ pub struct RateClaims {
     /// The paper's boxed formula.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<RateClaim>,
+    /// The paper's formula maximised over spanning trees and windows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_best: Option<RateClaim>,
     /// The paper's Lyapunov argument with the exact window gramian (grid windows).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gramian: Option<RateClaim>,

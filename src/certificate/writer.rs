@@ -3,14 +3,16 @@
 use std::path::{Component, Path, PathBuf};
 
 use crate::app::Optimized;
+use crate::bounds::paper_best::PaperBest;
 use crate::bounds::transition::{ContractionRate, PeriodicClaim, TransitionRates};
-use crate::bounds::PaperAnalysis;
+use crate::bounds::{PaperAnalysis, PeBounds};
 use crate::model::Network;
 
 use super::format::{
     Assumptions, BottleneckReport, Bound, Certificate, ContractionWitness, Estimate,
-    GramianWitness, InputRef, LambdaClaims, Limits, Mu1Report, OptimizerReport, PeClaims,
-    RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
+    GramianWitness, InputRef, LambdaClaims, Limits, Mu1Report, OptimizerReport, PaperBestWitness,
+    PeClaims, RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness,
+    WitnessedBound, SCHEMA,
 };
 
 /// What a certificate states for the analysis of `net`, to be written at `out`.
@@ -18,6 +20,7 @@ pub fn build_certificate(
     net: &Network,
     analysis: &PaperAnalysis,
     extra: &TransitionRates,
+    best: Option<&PaperBest>,
     optimized: Option<&Optimized>,
     out: &Path,
 ) -> Certificate {
@@ -84,6 +87,38 @@ pub fn build_certificate(
              states (the paper's Theorem, boxed formula with k² in K_δ)"
         ),
         witness: None,
+    });
+    let paper_best = best.and_then(|pb| {
+        let r = pb.analysis.rate.as_ref()?;
+        let names: Vec<String> = pb
+            .tree
+            .iter()
+            .map(|&e| net.graph.edges[e].name.clone())
+            .collect();
+        Some(RateClaim {
+            lower: r.rate.inf(),
+            upper: r.rate.sup(),
+            constant: b(r.constant),
+            statement: format!(
+                "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for all t ≥ t₀ and {window_starts}, \
+                 with r = rates.paper_best.lower, C = rates.paper_best.constant.upper, \
+                 x_T = D_Tᵀx for the tree {} (the paper's Theorem for the tree and window in \
+                 the witness, which maximise its formula)",
+                names.join(",")
+            ),
+            witness: Some(Witness::PaperBest(PaperBestWitness {
+                tree: names,
+                window: b(pb.window),
+                lambda: LambdaClaims {
+                    min: b(pb.analysis.lambda_min),
+                    max: b(pb.analysis.lambda_max),
+                },
+                pe: pe_claims(&pb.analysis.pe),
+                exhaustive: pb.exhaustive,
+                trees_searched: pb.trees_searched,
+                windows_searched: pb.windows_searched,
+            })),
+        })
     });
     let times = if net.signals.periodic {
         "all real t₀ ≤ t"
@@ -212,20 +247,10 @@ pub fn build_certificate(
             min: b(analysis.lambda_min),
             max: b(analysis.lambda_max),
         },
-        pe: PeClaims {
-            mu1: WitnessedBound {
-                lower: pe.mu1.enclosure.inf() + 0.0,
-                upper: pe.mu1.enclosure.sup(),
-                start: pe.mu1.start,
-            },
-            mu2: WitnessedBound {
-                lower: pe.mu2.enclosure.inf(),
-                upper: pe.mu2.enclosure.sup(),
-                start: pe.mu2.start,
-            },
-        },
+        pe: pe_claims(pe),
         rates: RateClaims {
             paper,
+            paper_best,
             gramian,
             contraction,
             periodic,
@@ -234,6 +259,22 @@ pub fn build_certificate(
         limit: Limits { floquet },
         optimizer,
         notes,
+    }
+}
+
+/// The PE claims of an analysis.
+fn pe_claims(pe: &PeBounds) -> PeClaims {
+    PeClaims {
+        mu1: WitnessedBound {
+            lower: pe.mu1.enclosure.inf() + 0.0,
+            upper: pe.mu1.enclosure.sup(),
+            start: pe.mu1.start,
+        },
+        mu2: WitnessedBound {
+            lower: pe.mu2.enclosure.inf() + 0.0,
+            upper: pe.mu2.enclosure.sup(),
+            start: pe.mu2.start,
+        },
     }
 }
 

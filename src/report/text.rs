@@ -138,6 +138,13 @@ pub fn certify_text(c: &Certified) -> String {
         a.rate.as_ref().map(|r| (r.rate.inf(), r.constant.sup())),
     );
     row(
+        "paper_best",
+        c.paper_best
+            .as_ref()
+            .and_then(|b| b.analysis.rate.as_ref())
+            .map(|r| (r.rate.inf(), r.constant.sup())),
+    );
+    row(
         "gramian",
         t.gramian.as_ref().map(|r| (r.rate.inf(), r.constant.sup())),
     );
@@ -171,6 +178,27 @@ pub fn certify_text(c: &Certified) -> String {
             format!("≈ {}", sig_down(f)),
             "(estimate)",
             "1"
+        );
+    }
+    if let Some(b) = &c.paper_best {
+        let tree: Vec<&str> = b
+            .tree
+            .iter()
+            .map(|&e| net.graph.edges[e].name.as_str())
+            .collect();
+        let _ = writeln!(
+            o,
+            "\npaper_best  tree {} and window T = {} maximise the paper's formula \
+             (searched {} trees{} and {} windows)",
+            tree.join(","),
+            b.window.mid(),
+            b.trees_searched,
+            if b.exhaustive {
+                ": every spanning tree"
+            } else {
+                " by local search"
+            },
+            b.windows_searched
         );
     }
     if let Some(opt) = &c.optimized {

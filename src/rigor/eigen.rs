@@ -41,15 +41,70 @@ pub fn rayleigh(a_mat: &IMatrix, v: &[f64]) -> Interval {
 }
 
 /// Float eigen-decomposition of the midpoint (a proposal): ascending eigenvalues and vectors.
+///
+/// Cyclic Jacobi rotations on the symmetrised midpoint: slower than QR for large matrices but
+/// reliable on repeated and clustered eigenvalues, where nalgebra 0.33's `SymmetricEigen` was
+/// seen to pair an eigenvalue with the wrong vector (a loose, though still valid, Rayleigh
+/// bound). The result only proposes test vectors and shifts; nothing here is a bound.
 pub fn float_eigen(a_mat: &IMatrix) -> (Vec<f64>, DMatrix<f64>) {
     let mid = a_mat.mid();
     let sym = (&mid + mid.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(sym);
-    let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    idx.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let vals = idx.iter().map(|&i| eig.eigenvalues[i]).collect();
-    let vecs = DMatrix::from_fn(mid.nrows(), idx.len(), |r, c| eig.eigenvectors[(r, idx[c])]);
-    (vals, vecs)
+    let (vals, vecs) = jacobi_eigen(sym);
+    let mut idx: Vec<usize> = (0..vals.len()).collect();
+    idx.sort_by(|&i, &j| vals[i].total_cmp(&vals[j]));
+    let sorted = idx.iter().map(|&i| vals[i]).collect();
+    let vecs = DMatrix::from_fn(vecs.nrows(), idx.len(), |r, c| vecs[(r, idx[c])]);
+    (sorted, vecs)
+}
+
+/// Cyclic Jacobi for a symmetric float matrix: `(eigenvalues, eigenvectors as columns)`.
+/// Non-finite input falls back to nalgebra (whose output the callers check for finiteness).
+pub fn jacobi_eigen(mut a: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    let n = a.nrows();
+    if a.iter().any(|x| !x.is_finite()) {
+        let e = SymmetricEigen::new(a);
+        return (e.eigenvalues.iter().copied().collect(), e.eigenvectors);
+    }
+    let mut v = DMatrix::<f64>::identity(n, n);
+    for _sweep in 0..100 {
+        let off: f64 = (0..n)
+            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[(i, j)] * a[(i, j)])
+            .sum();
+        let diag: f64 = (0..n).map(|i| a[(i, i)] * a[(i, i)]).sum();
+        if off <= 1e-32 * diag || off == 0.0 {
+            break;
+        }
+        for p in 0..n {
+            for q in (p + 1)..n {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                for k in 0..n {
+                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    ((0..n).map(|i| a[(i, i)]).collect(), v)
 }
 
 /// The largest `a` among a few shifts below the float estimate `est` for which `λ_min > a` is
@@ -121,6 +176,25 @@ pub fn lambda_max(a_mat: &IMatrix) -> EigenBound {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn jacobi_pairs_values_with_vectors_on_repeated_eigenvalues() {
+        // Block-diagonal with a repeated eigenvalue (the kind of input nalgebra mispaired).
+        let m = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                2.0, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ],
+        );
+        let (vals, vecs) = float_eigen(&IMatrix::from_f64(&m));
+        for (k, &lam) in vals.iter().enumerate() {
+            let v = vecs.column(k);
+            let r = (&m * v - v * lam).norm();
+            assert!(r < 1e-12, "residual {r} for λ = {lam}");
+        }
+        assert!((vals[0] - 1.0).abs() < 1e-12 && (vals[3] - 3.0).abs() < 1e-12);
+    }
 
     #[test]
     fn path_laplacian_eigenvalues() {
