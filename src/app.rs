@@ -316,3 +316,93 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
         code,
     })
 }
+
+/// The gains `pecert compare` uses without `--gains`.
+pub const DEFAULT_GAINS: &str = "0.1,0.5,1,2,5,10,20,50";
+
+/// Options of `pecert compare`.
+#[derive(Clone, Debug, Default)]
+pub struct CompareArgs {
+    pub network: PathBuf,
+    /// Comma-separated gains (default [`DEFAULT_GAINS`]).
+    pub gains: Option<String>,
+    /// Window length T (overrides [certify] window), as for `certify`.
+    pub window: Option<String>,
+    /// Where to write the SVG plot (rate versus k, log–log).
+    pub plot: Option<PathBuf>,
+    /// Also run the Lyapunov SDP (and the μ₁ program) at every gain.
+    pub optimize: bool,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// What `pecert compare` found.
+#[derive(Clone, Debug)]
+pub struct Compared {
+    pub comparison: crate::report::compare::Comparison,
+    /// The table `pecert compare` prints, and its `--json` form.
+    pub text: String,
+    pub json: serde_json::Value,
+}
+
+/// Parses a `--gains` list: comma-separated decimals, each > 0. Errors name the field
+/// `--gains` and the bad item (exit 2). Returns each item's text with its value.
+pub fn parse_gains(list: &str) -> Result<Vec<(String, f64)>, InputError> {
+    let bad = |msg: String| InputError::field(COMMAND_LINE, "--gains", None, msg);
+    if list.trim().is_empty() {
+        return Err(bad("the list of gains is empty".into()));
+    }
+    let mut out = Vec::new();
+    for (i, item) in list.split(',').enumerate() {
+        let item = item.trim();
+        let at = format!("item {}", i + 1);
+        if item.is_empty() {
+            return Err(bad(format!("{at} is empty (in `{list}`)")));
+        }
+        let g = parse_override(item, "--gains").map_err(|e| bad(format!("{at}: {}", e.message)))?;
+        check_gain(&g, Path::new(COMMAND_LINE), "--gains")
+            .map_err(|_| bad(format!("{at}: `{item}`: the gain must be > 0")))?;
+        out.push((item.to_string(), g.nearest));
+    }
+    Ok(out)
+}
+
+/// Certifies the network at every gain of `--gains` (progress bar over the gains) and
+/// assembles the comparison table, its JSON, and the plot if asked. Bad arguments, bad
+/// inputs and an unwritable plot are [`InputError`]s (exit 2).
+pub fn compare(args: &CompareArgs) -> Result<Compared, InputError> {
+    use crate::report::compare as cmp;
+    use crate::report::progress::{enabled, Bar};
+    let gains = parse_gains(args.gains.as_deref().unwrap_or(DEFAULT_GAINS))?;
+    let mut bar = Bar::new(
+        "certifying at each gain",
+        gains.len() as u64,
+        enabled(args.quiet),
+    );
+    let mut runs = Vec::with_capacity(gains.len());
+    for (i, (text, _)) in gains.iter().enumerate() {
+        bar.set(i as u64);
+        let c = certify(&CertifyArgs {
+            network: args.network.clone(),
+            gain: Some(text.clone()),
+            window: args.window.clone(),
+            optimize: args.optimize,
+            ..Default::default()
+        })?;
+        runs.push((text.clone(), c));
+        bar.set(i as u64 + 1);
+    }
+    bar.finish();
+    let comparison = cmp::comparison(&runs);
+    let mut text = cmp::comparison_text(&comparison);
+    if let Some(p) = &args.plot {
+        crate::report::simulate::write_output(p, &cmp::comparison_svg(&comparison), "plot")?;
+        text.push_str(&format!("plot written to {}\n", p.display()));
+    }
+    let json = cmp::comparison_json(&comparison);
+    Ok(Compared {
+        comparison,
+        text,
+        json,
+    })
+}

@@ -77,6 +77,29 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Certify at several gains and compare every proved rate with the Floquet limit.
+    Compare {
+        /// The network file (network.toml).
+        network: PathBuf,
+        /// Gains k, comma-separated.
+        #[arg(long, allow_hyphen_values = true, default_value = app::DEFAULT_GAINS)]
+        gains: String,
+        /// Window length T (overrides [certify] window).
+        #[arg(long, allow_negative_numbers = true)]
+        window: Option<String>,
+        /// Write an SVG plot: rate versus k on log–log axes, one line per bound.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Print the comparison as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also run the Clarabel programs at every gain (adds the Lyapunov SDP's rate).
+        #[arg(long)]
+        optimize: bool,
+        /// No progress bar.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Write a fixture's input files.
     Fixture {
         /// Which fixture: `paper`, `switching` or `finite-log`.
@@ -177,6 +200,41 @@ fn main() -> ExitCode {
                         );
                     }
                     s.code
+                }
+                Err(e) => {
+                    eprintln!("pecert: {e}");
+                    exit::BAD_INPUT
+                }
+            }
+        }
+        Command::Compare {
+            network,
+            gains,
+            window,
+            plot,
+            json,
+            optimize,
+            quiet,
+        } => {
+            let args = app::CompareArgs {
+                network,
+                gains: Some(gains),
+                window,
+                plot,
+                optimize,
+                quiet,
+            };
+            match app::compare(&args) {
+                Ok(c) => {
+                    if json {
+                        println!(
+                            "{}",
+                            serde_json::to_string_pretty(&c.json).expect("JSON comparison")
+                        );
+                    } else {
+                        print!("{}", c.text);
+                    }
+                    exit::OK
                 }
                 Err(e) => {
                     eprintln!("pecert: {e}");
