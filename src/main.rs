@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use pecert::app::{self, exit, CertifyArgs};
+use pecert::report::progress::{enabled, Spinner};
 
 #[derive(Parser)]
 #[command(
@@ -41,6 +42,9 @@ enum Command {
         /// Also run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
         #[arg(long)]
         optimize: bool,
+        /// No progress spinner.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Re-prove every claim of the certificates from their inputs.
     Check {
@@ -119,6 +123,7 @@ fn main() -> ExitCode {
             tree,
             out,
             optimize,
+            quiet,
         } => {
             let args = CertifyArgs {
                 network,
@@ -128,7 +133,11 @@ fn main() -> ExitCode {
                 out: out.clone(),
                 optimize,
             };
-            match app::certify(&args) {
+            // Shown only on a terminal and only once the work takes a noticeable time.
+            let mut spinner = Spinner::new("certifying", enabled(quiet));
+            let result = app::certify(&args);
+            spinner.finish();
+            match result {
                 Ok(c) => {
                     print!("{}", app::certify_report(&c));
                     match &out {
