@@ -2,13 +2,16 @@
 //! computation, the Lyapunov SDP against the Euclidean contraction, solver failures as
 //! statuses, and tampered Lyapunov witnesses refused by the checker.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
 
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 
+use common::{temp, Draw, Net};
 use pecert::app::{certify, CertifyArgs};
 use pecert::certificate::check_certificate;
 use pecert::optimize::lmi::{solve, Block, Problem};
@@ -78,64 +81,22 @@ fn solver_failure_is_an_outcome() {
     assert!(out.run.status.contains("Infeasible"), "{}", out.run.status);
 }
 
-/// A random connected network (periodic or not) with `samples` held samples.
+/// A random connected network (periodic or not); aperiodic ones get 4 grid windows.
 fn random_network(dir: &Path, seed: u64, periodic: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let n = rng.gen_range(3..=7);
-    let mut edges: Vec<(usize, usize)> = (1..n).map(|v| (rng.gen_range(0..v), v)).collect();
-    for _ in 0..rng.gen_range(1..=4) {
-        let (a, b) = (rng.gen_range(0..n), rng.gen_range(0..n));
-        if a != b && !edges.contains(&(a, b)) && !edges.contains(&(b, a)) {
-            edges.push((a, b));
-        }
-    }
-    let samples = rng.gen_range(12..=40);
-    let mut t = 0.0;
-    let mut csv = String::from("t");
-    for i in 0..edges.len() {
-        csv.push_str(&format!(",e{}", i + 1));
-    }
-    csv.push('\n');
-    for _ in 0..samples {
-        csv.push_str(&format!("{t}"));
-        for _ in &edges {
-            let w: f64 = if rng.gen_bool(0.4) {
-                0.0
-            } else {
-                rng.gen_range(0.1..2.0)
-            };
-            csv.push_str(&format!(",{w}"));
-        }
-        csv.push('\n');
-        t += rng.gen_range(0.05..0.3f64);
-    }
-    std::fs::create_dir_all(dir).unwrap();
-    std::fs::write(dir.join("w.csv"), csv).unwrap();
-    let nodes: Vec<String> = (0..n).map(|i| format!("\"a{i}\"")).collect();
-    let es: Vec<String> = edges
-        .iter()
-        .map(|(a, b)| format!("[\"a{a}\", \"a{b}\"]"))
-        .collect();
-    let window = if periodic {
-        String::new()
-    } else {
-        format!("[certify]\nwindow = {}\n", t / 4.0)
+    let draw = Draw {
+        nodes: 3..=7,
+        extra: 1..=4,
+        samples: 12..=40,
+        step: (0.05, 0.3),
+        p_zero: 0.4,
+        weight: (0.1, 2.0),
     };
-    std::fs::write(
-        dir.join("network.toml"),
-        format!(
-            "name = \"opt-{seed}\"\ngain = 2\nnodes = [{}]\nedges = [{}]\n[signals]\nfile = \"w.csv\"\nend = {t}\nperiodic = {periodic}\n{window}",
-            nodes.join(", "),
-            es.join(", ")
-        ),
-    )
-    .unwrap();
-}
-
-fn temp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pecert-opt-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    let mut net = Net::random(&mut rng, &draw, periodic, 2.0);
+    if !periodic {
+        net.window = Some((net.end - net.times[0]) / 4.0);
+    }
+    net.write(dir, &format!("opt-{seed}"));
 }
 
 #[test]

@@ -2,117 +2,58 @@
 //! monodromy built from eigen-decompositions (`exp(−khL) = V e^{−khΛ} Vᵀ`, nalgebra), its
 //! Floquet rate, and exact simulations of random initial states under every envelope.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+mod common;
+
+use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use common::{temp, Draw, Net};
 use pecert::app::{certify, CertifyArgs};
 
-/// Writes a periodic network with random weights on a random connected graph.
-fn random_network(
-    dir: &std::path::Path,
-    seed: u64,
-) -> (usize, Vec<(usize, usize)>, Vec<Vec<f64>>, f64) {
+fn random_network(dir: &std::path::Path, seed: u64) -> Net {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let n = rng.gen_range(3..=6);
-    let mut edges: Vec<(usize, usize)> = (1..n).map(|v| (rng.gen_range(0..v), v)).collect();
-    for _ in 0..rng.gen_range(0..=3) {
-        let (a, b) = (rng.gen_range(0..n), rng.gen_range(0..n));
-        if a != b && !edges.contains(&(a, b)) && !edges.contains(&(b, a)) {
-            edges.push((a, b));
-        }
-    }
-    let samples = rng.gen_range(5..=30);
-    let h = 0.25;
-    let w: Vec<Vec<f64>> = (0..samples)
-        .map(|_| {
-            edges
-                .iter()
-                .map(|_| {
-                    if rng.gen_bool(0.5) {
-                        0.0
-                    } else {
-                        rng.gen_range(0.0..3.0f64)
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    std::fs::create_dir_all(dir).unwrap();
-    let nodes: Vec<String> = (0..n).map(|i| format!("\"a{i}\"")).collect();
-    let es: Vec<String> = edges
-        .iter()
-        .map(|(a, b)| format!("[\"a{a}\", \"a{b}\"]"))
-        .collect();
-    let end = h * samples as f64;
-    std::fs::write(
-        dir.join("network.toml"),
-        format!(
-            "name = \"random-{seed}\"\ngain = 1\nnodes = [{}]\nedges = [{}]\n[signals]\nfile = \"w.csv\"\nend = {end}\nperiodic = true\n",
-            nodes.join(", "),
-            es.join(", ")
-        ),
-    )
-    .unwrap();
-    let mut csv = String::from("t");
-    for i in 0..edges.len() {
-        csv.push_str(&format!(",e{}", i + 1));
-    }
-    csv.push('\n');
-    for (j, row) in w.iter().enumerate() {
-        csv.push_str(&format!("{}", h * j as f64));
-        for x in row {
-            csv.push_str(&format!(",{x}"));
-        }
-        csv.push('\n');
-    }
-    std::fs::write(dir.join("w.csv"), csv).unwrap();
-    (n, edges, w, h)
-}
-
-fn monodromy(n: usize, edges: &[(usize, usize)], w: &[Vec<f64>], h: f64, k: f64) -> DMatrix<f64> {
-    let mut m: DMatrix<f64> = DMatrix::identity(n, n);
-    for row in w {
-        let mut l: DMatrix<f64> = DMatrix::zeros(n, n);
-        for (e, &(a, b)) in edges.iter().enumerate() {
-            l[(a, a)] += row[e];
-            l[(b, b)] += row[e];
-            l[(a, b)] -= row[e];
-            l[(b, a)] -= row[e];
-        }
-        let eig = SymmetricEigen::new(l);
-        let d = DMatrix::from_diagonal(&eig.eigenvalues.map(|x: f64| (-k * h * x).exp()));
-        m = &eig.eigenvectors * d * eig.eigenvectors.transpose() * m;
-    }
-    m
+    let draw = Draw {
+        nodes: 3..=6,
+        extra: 0..=3,
+        samples: 5..=30,
+        step: (0.25, 0.25),
+        p_zero: 0.5,
+        weight: (0.0, 3.0),
+    };
+    let net = Net::random(&mut rng, &draw, true, 1.0);
+    net.write(dir, &format!("random-{seed}"));
+    net
 }
 
 #[test]
 fn random_periodic_networks_rates_are_sound() {
     let mut checked = 0;
     for seed in 0..12u64 {
-        let dir = std::env::temp_dir().join(format!("pecert-sound-{}-{seed}", std::process::id()));
-        let (n, edges, w, h) = random_network(&dir, seed);
+        let dir = temp(&format!("sound-{seed}"));
+        let net = random_network(&dir, seed);
         let c = certify(&CertifyArgs {
             network: dir.join("network.toml"),
             ..Default::default()
         })
         .expect("random network certifies");
-        let m = monodromy(n, &edges, &w, h, 1.0);
-        let tau = h * w.len() as f64;
-        // Floquet rate on 1⊥: the largest modulus after removing the consensus eigenvalue 1.
-        let j = DMatrix::from_element(n, n, 1.0 / n as f64);
-        let rho = (&m - &j)
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
-        let floquet = -rho.ln() / tau;
+        let n = net.n;
+        let m = net.transition(net.times[0], net.end, 1.0);
+        let tau = net.end - net.times[0];
+        let floquet = net.floquet(1.0);
+        let t = &c.transitions;
+        let paper_best = c.paper_best.as_ref().and_then(|b| {
+            b.analysis
+                .rate
+                .as_ref()
+                .map(|r| (b.tree.clone(), r.rate.inf(), r.constant.sup()))
+        });
         let rates = [
             c.analysis.rate.as_ref().map(|r| r.rate.inf()),
-            c.transitions.gramian.as_ref().map(|r| r.rate.inf()),
-            c.transitions.contraction.as_ref().map(|r| r.rate.inf()),
-            c.transitions.periodic.as_ref().map(|r| r.rate.inf()),
+            paper_best.as_ref().map(|b| b.1),
+            t.gramian.as_ref().map(|r| r.rate.inf()),
+            t.contraction.as_ref().map(|r| r.rate.inf()),
+            t.best_periodic().map(|r| r.rate().inf()),
         ];
         for r in rates.into_iter().flatten() {
             assert!(
@@ -121,57 +62,61 @@ fn random_periodic_networks_rates_are_sound() {
             );
             checked += 1;
         }
-        // Simulate random initial states over 6 periods, sampled at period ends and at every
-        // sample time of the first period: ‖δ(t)‖ ≤ C e^{−r t} ‖δ(0)‖ for every envelope.
-        let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
-        let envelopes: Vec<(f64, f64)> = [&c.transitions.contraction, &c.transitions.periodic]
-            .into_iter()
-            .flatten()
-            .map(|r| (r.rate.inf(), r.constant.sup()))
-            .collect();
-        // Envelopes on the tree-edge states x_T = D_Tᵀx (paper, gramian).
-        let tree_envelopes: Vec<(f64, f64)> = [
-            c.analysis
-                .rate
+        // Simulate random initial states over 6 periods, sampled at period ends:
+        // every envelope C e^{−r t} on its own norm, from t₀ = t_0.
+        let delta_envelopes: Vec<(f64, f64)> = [
+            t.contraction
                 .as_ref()
                 .map(|r| (r.rate.inf(), r.constant.sup())),
-            c.transitions
-                .gramian
-                .as_ref()
-                .map(|r| (r.rate.inf(), r.constant.sup())),
+            t.best_periodic()
+                .map(|r| (r.rate().inf(), r.constant().sup())),
         ]
         .into_iter()
         .flatten()
         .collect();
-        let tree: Vec<(usize, usize)> = c.analysis.coords.tree.iter().map(|&e| edges[e]).collect();
-        let tree_norm = |x: &DVector<f64>| {
+        // Envelopes on tree-edge states x_T = D_Tᵀx, each for its own tree.
+        let own_tree = c.analysis.coords.tree.clone();
+        let tree_envelopes: Vec<(Vec<usize>, f64, f64)> = [
+            c.analysis
+                .rate
+                .as_ref()
+                .map(|r| (own_tree.clone(), r.rate.inf(), r.constant.sup())),
+            t.gramian
+                .as_ref()
+                .map(|r| (own_tree.clone(), r.rate.inf(), r.constant.sup())),
+            paper_best,
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let tree_norm = |tree: &[usize], x: &DVector<f64>| {
             tree.iter()
-                .map(|&(a, b)| (x[a] - x[b]).powi(2))
+                .map(|&e| (x[net.edges[e].0] - x[net.edges[e].1]).powi(2))
                 .sum::<f64>()
                 .sqrt()
         };
+        let j = DMatrix::from_element(n, n, 1.0 / n as f64);
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
         for _ in 0..5 {
             let x0 = DVector::from_fn(n, |_, _| rng.gen_range(-1.0..1.0));
-            let disagreement = |x: &DVector<f64>| {
-                let mean = x.sum() / n as f64;
-                x.map(|v| v - mean).norm()
-            };
-            let d0 = disagreement(&x0);
-            let e0 = tree_norm(&x0);
+            let d0 = (&x0 - &j * &x0).norm();
             let mut x = x0.clone();
             for p in 1..=6 {
                 x = &m * x;
-                let t = p as f64 * tau;
-                for &(r, cst) in &envelopes {
+                let time = p as f64 * tau;
+                let d = (&x - &j * &x).norm();
+                for &(r, cst) in &delta_envelopes {
                     assert!(
-                        disagreement(&x) <= cst * (-r * t).exp() * d0 * (1.0 + 1e-9) + 1e-15,
-                        "seed {seed}: envelope ({r}, {cst}) violated at t = {t}"
+                        d <= cst * (-r * time).exp() * d0 * (1.0 + 1e-9) + 1e-15,
+                        "seed {seed}: δ envelope ({r}, {cst}) violated at t = {time}"
                     );
                 }
-                for &(r, cst) in &tree_envelopes {
+                for (tree, r, cst) in &tree_envelopes {
                     assert!(
-                        tree_norm(&x) <= cst * (-r * t).exp() * e0 * (1.0 + 1e-9) + 1e-15,
-                        "seed {seed}: tree envelope ({r}, {cst}) violated at t = {t}"
+                        tree_norm(tree, &x)
+                            <= cst * (-r * time).exp() * tree_norm(tree, &x0) * (1.0 + 1e-9)
+                                + 1e-15,
+                        "seed {seed}: x_T envelope ({r}, {cst}) violated at t = {time}"
                     );
                 }
             }
@@ -179,7 +124,7 @@ fn random_periodic_networks_rates_are_sound() {
         let _ = std::fs::remove_dir_all(&dir);
     }
     assert!(
-        checked >= 12,
+        checked >= 24,
         "too few rates certified to mean anything: {checked}"
     );
 }
@@ -200,18 +145,19 @@ fn paper_fixture_periodic_rate_within_one_percent_of_floquet() {
             .skip(1)
             .map(|l| l.split(',').skip(1).map(|x| x.parse().unwrap()).collect())
             .collect();
-        let edges = [(0, 1), (1, 2), (2, 3), (3, 1), (0, 2)];
         let h = std::f64::consts::TAU / 2000.0;
-        let k: f64 = gain.parse().unwrap();
-        let m = monodromy(4, &edges, &w, h, k);
-        let j = DMatrix::from_element(4, 4, 0.25);
-        let rho = (&m - &j)
-            .complex_eigenvalues()
-            .iter()
-            .map(|z| z.norm())
-            .fold(0.0, f64::max);
-        let floquet = -rho.ln() / std::f64::consts::TAU;
-        let periodic = c.transitions.periodic.as_ref().expect("proved").rate.inf();
+        let net = Net {
+            n: 4,
+            edges: vec![(0, 1), (1, 2), (2, 3), (3, 1), (0, 2)],
+            times: (0..w.len()).map(|j| j as f64 * h).collect(),
+            end: std::f64::consts::TAU,
+            w,
+            periodic: true,
+            gain: 1.0,
+            window: None,
+        };
+        let floquet = net.floquet(gain.parse().unwrap());
+        let periodic = c.transitions.best_periodic().expect("proved").rate().inf();
         assert!(periodic <= floquet * (1.0 + 1e-9));
         assert!(
             periodic >= 0.99 * floquet,
