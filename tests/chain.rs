@@ -1,7 +1,9 @@
-//! The periodic chain (`rigor::chain`, `bounds::chain`): rates on the paper fixture against the
-//! Floquet rate for k = 0.1, 1, 10, 50; tampered witnesses refused with a reason; random
-//! periodic networks give chain rates at most an independent float Floquet rate, and their
-//! envelopes hold on simulations.
+//! The periodic chain (`rigor::chain`, `bounds::chain`): rates and constants on the paper
+//! fixture against the Floquet rate for k = 0.1, 1, 10, 50; tampered witnesses (ρ's, metrics,
+//! breaks, each c₁,ⱼ and c₂,ⱼ) refused with a reason; random periodic networks give chain
+//! rates at most an independent float Floquet rate; and the envelopes hold on exact float
+//! flows from random real start times (not only grid points), on the fixture at k = 10 and on
+//! the random networks.
 //!
 //! The reference Floquet rate here is computed independently of the crate: each held factor is
 //! `exp(−k h L̃)` with `L̃ = UᵀLU` the Laplacian on `1⊥` in an orthonormal (Helmert) basis `U`,
@@ -15,8 +17,11 @@ use rand_chacha::ChaCha8Rng;
 
 use pecert::bounds::chain::periodic_chain;
 use pecert::model::{load_network, parse_decimal, Network};
-use pecert::rigor::chain::{verify_chain, ChainWitness};
+use pecert::rigor::chain::{
+    piece_lengths, piece_transitions, prove_chain, segment_factors, verify_chain, ChainWitness,
+};
 use pecert::rigor::window::CumulativeIntegrals;
+use pecert::rigor::{IMatrix, Interval};
 
 const FIXTURE: &str = "fixtures/paper-4-agents/network.toml";
 const PAPER_EDGES: [(usize, usize); 5] = [(0, 1), (1, 2), (2, 3), (3, 1), (0, 2)];
@@ -78,6 +83,84 @@ fn factors_on_complement(
         .collect()
 }
 
+/// The exact flow on `1⊥` in floats: each held segment's Laplacian on `1⊥` (orthonormal Helmert
+/// basis, where the Euclidean norm is `‖δ‖`) eigen-decomposed once, so that
+/// `exp(−k s L̃_i) = V diag(e^{−k s λ}) Vᵀ` for any part `s` of a segment — start times need not
+/// be sample times.
+struct Flow {
+    eig: Vec<(DVector<f64>, DMatrix<f64>)>,
+    h: f64,
+    k: f64,
+}
+
+impl Flow {
+    fn new(n: usize, edges: &[(usize, usize)], w: &[Vec<f64>], h: f64, k: f64) -> Self {
+        let u = helmert(n);
+        let eig = w
+            .iter()
+            .map(|row| {
+                let mut l: DMatrix<f64> = DMatrix::zeros(n, n);
+                for (e, &(a, b)) in edges.iter().enumerate() {
+                    l[(a, a)] += row[e];
+                    l[(b, b)] += row[e];
+                    l[(a, b)] -= row[e];
+                    l[(b, a)] -= row[e];
+                }
+                let lt = u.transpose() * l * &u;
+                let e = SymmetricEigen::new((&lt + lt.transpose()) * 0.5);
+                (e.eigenvalues, e.eigenvectors)
+            })
+            .collect();
+        Flow { eig, h, k }
+    }
+
+    fn period(&self) -> f64 {
+        self.h * self.eig.len() as f64
+    }
+
+    /// `exp(−k s L̃_i)` (`i` taken modulo the period's segments).
+    fn factor(&self, i: usize, s: f64) -> DMatrix<f64> {
+        let (lam, v) = &self.eig[i % self.eig.len()];
+        v * DMatrix::from_diagonal(&lam.map(|x| (-self.k * s * x).exp())) * v.transpose()
+    }
+
+    /// From `t₀` for `periods` periods, at every sample time and at a random time inside every
+    /// segment: the largest `‖Φ(t, t₀)‖ / (C e^{−r(t−t₀)})` (the worst initial state) and the
+    /// largest `‖Φ(t, t₀)δ₀‖ / (C e^{−r(t−t₀)} ‖δ₀‖)` for one random `δ₀`.
+    fn envelope_ratios(
+        &self,
+        t0: f64,
+        periods: f64,
+        r: f64,
+        c: f64,
+        rng: &mut ChaCha8Rng,
+    ) -> (f64, f64) {
+        let n1 = self.eig[0].0.len();
+        let d0 = DVector::from_fn(n1, |_, _| rng.gen_range(-1.0..1.0));
+        let mut phi = DMatrix::<f64>::identity(n1, n1);
+        let (mut worst, mut random) = (0.0f64, 0.0f64);
+        let mut check = |m: &DMatrix<f64>, t: f64| {
+            let env = c * (-r * (t - t0)).exp();
+            worst = worst.max(m.singular_values().max() / env);
+            random = random.max((m * &d0).norm() / d0.norm() / env);
+        };
+        let mut i = (t0 / self.h).floor() as usize;
+        let mut t = t0;
+        let end = t0 + periods * self.period();
+        while t < end {
+            let seg_end = (i + 1) as f64 * self.h;
+            let s = seg_end - t;
+            let u = rng.gen_range(0.0..1.0) * s;
+            check(&(self.factor(i, u) * &phi), t + u);
+            phi = self.factor(i, s) * phi;
+            t = seg_end;
+            check(&phi, t);
+            i += 1;
+        }
+        (worst, random)
+    }
+}
+
 /// Independent float Floquet rate `−ln ρ(M|₁⊥)/τ`.
 fn floquet_rate(factors: &[DMatrix<f64>], tau: f64) -> f64 {
     let n1 = factors[0].nrows();
@@ -129,7 +212,22 @@ fn paper_fixture_chain_rates_within_one_percent_of_floquet() {
             "k = {gain}: chain rate {} vs Floquet {floquet}",
             rate.inf()
         );
-        assert!(constant.sup().is_finite() && constant.inf() >= 1.0);
+        // Every break is a grid point of the envelope: C stays within a few times what the
+        // dynamics force (the quiet second half of the period alone forces C ≥ e^{rπ}), where
+        // one grid point per period gave 86, 2.3·10⁴, 4·10²⁴ and 8·10¹¹².
+        let (forced, most) = (
+            (rate.inf() * std::f64::consts::PI).exp(),
+            [10.0, 100.0, 1e9, 1e41],
+        );
+        let most = most[["0.1", "1", "10", "50"]
+            .iter()
+            .position(|g| *g == gain)
+            .unwrap()];
+        assert!(
+            constant.sup() <= most && constant.inf() >= forced,
+            "k = {gain}: constant {} (forced ≥ {forced:e})",
+            constant.sup()
+        );
         // The single-product periodic rate at k = 1 is 0.5997: the chain is not worse.
         if gain == "1" {
             assert!(rate.inf() >= 0.5997, "k = 1: {}", rate.inf());
@@ -152,21 +250,54 @@ fn witness_k10() -> (Network, CumulativeIntegrals, ChainWitness) {
     (net, cum, w)
 }
 
-fn refusal(net: &Network, cum: &CumulativeIntegrals, w: &ChainWitness) -> String {
-    verify_chain(&net.graph, cum, net.gain.enclosure, w).expect_err("tampered witness refused")
+/// The checker's verdict on a witness for the fixture: [`verify_chain`], with the enclosed
+/// piece transitions and lengths of the untampered breaks computed once (exactly what
+/// `verify_chain` computes for those breaks), so that many tamperings stay cheap.
+struct Verifier {
+    net: Network,
+    cum: CumulativeIntegrals,
+    breaks: Vec<usize>,
+    pieces: Vec<IMatrix>,
+    lengths: Vec<Interval>,
+}
+
+impl Verifier {
+    fn new(net: &Network, cum: &CumulativeIntegrals, w: &ChainWitness) -> Self {
+        let factors = segment_factors(&net.graph, cum, net.gain.enclosure).unwrap();
+        Verifier {
+            net: net.clone(),
+            cum: cum.clone(),
+            breaks: w.breaks.clone(),
+            pieces: piece_transitions(&factors, &w.breaks).unwrap(),
+            lengths: piece_lengths(cum, &w.breaks).unwrap(),
+        }
+    }
+
+    fn verify(&self, w: &ChainWitness) -> Result<(Interval, Interval), String> {
+        if w.breaks != self.breaks {
+            return verify_chain(&self.net.graph, &self.cum, self.net.gain.enclosure, w);
+        }
+        prove_chain(&self.pieces, &self.lengths, self.cum.period.unwrap(), w)
+    }
+
+    fn refusal(&self, w: &ChainWitness) -> String {
+        self.verify(w).expect_err("tampered witness refused")
+    }
 }
 
 #[test]
 fn tampered_chain_witnesses_are_refused_with_a_reason() {
     let (net, cum, w) = witness_k10();
-    assert!(verify_chain(&net.graph, &cum, net.gain.enclosure, &w).is_ok());
+    let v = Verifier::new(&net, &cum, &w);
+    let proved = verify_chain(&net.graph, &cum, net.gain.enclosure, &w).unwrap();
+    assert_eq!(v.verify(&w).unwrap(), proved);
     let n = w.pieces();
 
     // Each ρ_j lowered by 10⁻⁶ (relative): refused at that piece.
     for j in 0..n {
         let mut t = w.clone();
         t.rhos[j] *= 1.0 - 1e-6;
-        let why = refusal(&net, &cum, &t);
+        let why = v.refusal(&t);
         assert!(
             why.starts_with(&format!("piece {} ", j + 1)),
             "ρ_{}: {why}",
@@ -183,7 +314,7 @@ fn tampered_chain_witnesses_are_refused_with_a_reason() {
                     *x *= f;
                 }
             }
-            let why = refusal(&net, &cum, &t);
+            let why = v.refusal(&t);
             assert!(
                 why.starts_with("piece") || why.contains("c₁G₀"),
                 "P_{j} × {f}: {why}"
@@ -203,7 +334,7 @@ fn tampered_chain_witnesses_are_refused_with_a_reason() {
                     let mut t = w.clone();
                     t.metrics[j][a][b] *= f;
                     t.metrics[j][b][a] = t.metrics[j][a][b];
-                    let verdict = verify_chain(&net.graph, &cum, net.gain.enclosure, &t);
+                    let verdict = v.verify(&t);
                     let Some(worst) = float_worst_ratio(&float_pieces, &t) else {
                         continue;
                     };
@@ -232,29 +363,68 @@ fn tampered_chain_witnesses_are_refused_with_a_reason() {
     // … or asymmetrically: refused as not symmetric.
     let mut t = w.clone();
     t.metrics[1][0][1] *= 1.0 + 1e-15;
-    assert!(refusal(&net, &cum, &t).contains("not symmetric"));
+    assert!(v.refusal(&t).contains("not symmetric"));
 
-    // A break moved by one segment either way: refused at a piece next to it.
+    // A break moved by one segment either way: refused at a piece next to it whenever an
+    // independent float evaluation of the moved pieces says a link became false, accepted when
+    // it says all still hold (e.g. across a silent segment, whose factor is I, the pieces do
+    // not change at all).
+    let (mut moved_refused, mut moved_true) = (0, 0);
     for j in 1..n {
         for d in [-1i64, 1] {
             let mut t = w.clone();
             t.breaks[j] = (t.breaks[j] as i64 + d) as usize;
-            let why = refusal(&net, &cum, &t);
-            assert!(
-                why.starts_with(&format!("piece {j} "))
-                    || why.starts_with(&format!("piece {} ", j + 1)),
-                "break {j} moved by {d}: {why}"
-            );
+            let verdict = v.verify(&t);
+            let Some(worst) = float_worst_ratio(&float_pieces_z(&t.breaks, "10"), &t) else {
+                continue;
+            };
+            if worst > 1.0 + 1e-9 {
+                let why = verdict.expect_err("a moved break making a link false is refused");
+                assert!(
+                    why.starts_with(&format!("piece {j} "))
+                        || why.starts_with(&format!("piece {} ", j + 1)),
+                    "break {j} moved by {d}: {why}"
+                );
+                moved_refused += 1;
+            } else if worst < 1.0 - 1e-7 {
+                assert!(
+                    verdict.is_ok(),
+                    "break {j} moved by {d}: still true, refused"
+                );
+                moved_true += 1;
+            }
         }
     }
+    assert!(
+        moved_refused >= 10,
+        "{moved_refused} moved breaks refused, {moved_true} still true"
+    );
 
-    // c₁ raised, c₂ lowered (by 10⁻⁶, relative): refused at the sandwich.
+    // Each c₁,ⱼ raised, each c₂,ⱼ lowered (by 10⁻⁶, relative): refused at that metric's
+    // sandwich.
+    for j in 0..n {
+        let mut t = w.clone();
+        t.c1[j] *= 1.0 + 1e-6;
+        let why = v.refusal(&t);
+        assert!(
+            why.contains(&format!("c₁G₀ ≺ P_{j} ≺ c₂G₀")),
+            "c₁,{j}: {why}"
+        );
+        let mut t = w.clone();
+        t.c2[j] *= 1.0 - 1e-6;
+        let why = v.refusal(&t);
+        assert!(
+            why.contains(&format!("c₁G₀ ≺ P_{j} ≺ c₂G₀")),
+            "c₂,{j}: {why}"
+        );
+    }
+    // … while a c₁,ⱼ lowered or a c₂,ⱼ raised is still true (a larger constant results).
+    let (_, c0) = proved;
     let mut t = w.clone();
-    t.c1 *= 1.0 + 1e-6;
-    assert!(refusal(&net, &cum, &t).contains("c₁G₀ ≺ P_0 ≺ c₂G₀"));
-    let mut t = w.clone();
-    t.c2 *= 1.0 - 1e-6;
-    assert!(refusal(&net, &cum, &t).contains("c₁G₀ ≺ P_0 ≺ c₂G₀"));
+    t.c1[n / 2] *= 0.5;
+    t.c2[n / 3] *= 2.0;
+    let (_, c) = v.verify(&t).expect("still true");
+    assert!(c.sup() >= c0.sup(), "{c:?} vs {c0:?}");
 }
 
 /// The fixture's float piece transitions in the witness coordinates `z` (first `n − 1` entries
@@ -283,7 +453,7 @@ fn float_pieces_z(breaks: &[usize], gain: &str) -> Vec<DMatrix<f64>> {
 }
 
 /// The largest ratio "left side / right side" over the witness's inequalities, in floats:
-/// `λ_max(A_jᵀP_jA_j, ρ_j²P_{j−1})`, `λ_max(c₁G₀, P_0)`, `λ_max(P_0, c₂G₀)` (all `< 1` when
+/// `λ_max(A_jᵀP_jA_j, ρ_j²P_{j−1})`, `λ_max(c₁,ⱼG₀, P_j)`, `λ_max(P_j, c₂,ⱼG₀)` (all `< 1` when
 /// the claims hold). `None` if some right side is not positive definite in floats.
 fn float_worst_ratio(pieces: &[DMatrix<f64>], w: &ChainWitness) -> Option<f64> {
     let m = |rows: &Vec<Vec<f64>>| DMatrix::from_fn(3, 3, |a, b| rows[a][b]);
@@ -296,8 +466,13 @@ fn float_worst_ratio(pieces: &[DMatrix<f64>], w: &ChainWitness) -> Option<f64> {
     };
     let n = pieces.len();
     let g0 = DMatrix::from_fn(3, 3, |a, b| if a == b { 2.0 } else { 1.0 });
-    let p0 = m(&w.metrics[0]);
-    let mut worst = ratio(&(&g0 * w.c1), &p0)?.max(ratio(&p0, &(&g0 * w.c2))?);
+    let mut worst: f64 = 0.0;
+    for j in 0..n {
+        let pj = m(&w.metrics[j]);
+        worst = worst
+            .max(ratio(&(&g0 * w.c1[j]), &pj)?)
+            .max(ratio(&pj, &(&g0 * w.c2[j]))?);
+    }
     for j in 1..=n {
         let a = &pieces[j - 1];
         let lhs = a.transpose() * m(&w.metrics[j % n]) * a;
@@ -362,11 +537,23 @@ fn malformed_chain_witnesses_are_refused_without_panicking() {
     t.breaks = vec![0];
     cases.push(("no piece", t));
     let mut t = w.clone();
-    t.c1 = 0.0;
+    t.c1[0] = 0.0;
     cases.push(("c₁ = 0", t));
     let mut t = w.clone();
-    t.c2 = f64::NAN;
+    t.c2[2] = f64::NAN;
     cases.push(("c₂ NaN", t));
+    let mut t = w.clone();
+    t.c1[1] = -1.0;
+    cases.push(("c₁ < 0", t));
+    let mut t = w.clone();
+    t.c2[1] = f64::INFINITY;
+    cases.push(("c₂ ∞", t));
+    let mut t = w.clone();
+    t.c1.pop();
+    cases.push(("too few c₁", t));
+    let mut t = w.clone();
+    t.c2.push(1.0);
+    cases.push(("too many c₂", t));
     let mut t = w.clone();
     t.rhos = vec![1.5; t.rhos.len()];
     cases.push(("no contraction", t));
@@ -455,6 +642,36 @@ fn random_network(
 }
 
 #[test]
+fn fixture_k10_flows_from_random_times_stay_under_the_envelope() {
+    // The envelope ‖δ(t)‖ ≤ C e^{−r(t−t₀)} ‖δ(t₀)‖ against exact float flows of the fixture at
+    // k = 10 over two periods, from 64 start times (random reals in the period, and the start of
+    // the long quiet stretch where the worst case begins), for the worst initial state and a
+    // random one. The constant is also nearly attained: some flow reaches more than a tenth of
+    // it (with one grid point per period C was 10¹⁶ times larger than any flow).
+    let (net, cum) = fixture("10");
+    let (_, rate, constant) = periodic_chain(&net, &cum).expect("chain proved");
+    let (r, c) = (rate.inf(), constant.sup());
+    let h = std::f64::consts::TAU / 2000.0;
+    let flow = Flow::new(4, &PAPER_EDGES, &fixture_weights(), h, 10.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(10);
+    let mut reached = 0.0f64;
+    for s in 0..64 {
+        let t0 = if s < 4 {
+            1.85 + 0.01 * s as f64
+        } else {
+            rng.gen_range(0.0..std::f64::consts::TAU)
+        };
+        let (worst, random) = flow.envelope_ratios(t0, 2.0, r, c, &mut rng);
+        assert!(
+            worst <= 1.0 + 1e-9 && random <= worst * (1.0 + 1e-9),
+            "envelope ({r}, {c}) exceeded ({worst}, {random}) from t₀ = {t0}"
+        );
+        reached = reached.max(worst);
+    }
+    assert!(reached > 0.1, "the flows reach only {reached} of C = {c}");
+}
+
+#[test]
 fn random_periodic_networks_chain_rates_are_sound() {
     let mut proved = 0;
     let mut multi = 0;
@@ -490,23 +707,18 @@ fn random_periodic_networks_chain_rates_are_sound() {
             "seed {seed}: chain rate {} far below Floquet {floquet}",
             rate.inf()
         );
-        // Simulate on 1⊥ (orthonormal coordinates keep relative accuracy): the envelope
-        // ‖δ(t)‖ ≤ C e^{−r(t−t₀)} ‖δ(t₀)‖ at every sample time of 3 periods, from t₀ = 0 and
-        // from t₀ = a sample time in the first period.
-        let (r, c) = (rate.inf(), constant.sup());
+        // Exact float flows from random real start times, for the worst initial state and a
+        // random one: under the envelope at every sample time and inside every segment.
+        let flow = Flow::new(n, &edges, &w, h, gain);
         let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
-        for _ in 0..4 {
-            let start = rng.gen_range(0..w.len());
-            let mut d = DVector::from_fn(n - 1, |_, _| rng.gen_range(-1.0..1.0));
-            let d0 = d.norm();
-            for step in 0..3 * w.len() {
-                d = &factors[(start + step) % w.len()] * d;
-                let t = h * (step + 1) as f64;
-                assert!(
-                    d.norm() <= c * (-r * t).exp() * d0 * (1.0 + 1e-9),
-                    "seed {seed}: envelope ({r}, {c}) violated at t = {t} from sample {start}"
-                );
-            }
+        let (r, c) = (rate.inf(), constant.sup());
+        for _ in 0..8 {
+            let t0 = rng.gen_range(0.0..tau);
+            let (worst, random) = flow.envelope_ratios(t0, 3.0, r, c, &mut rng);
+            assert!(
+                worst <= 1.0 + 1e-9 && random <= worst * (1.0 + 1e-9),
+                "seed {seed}: envelope ({r}, {c}) exceeded ({worst}, {random}) from t₀ = {t0}"
+            );
         }
     }
     assert!(cases >= 16, "too few connected cases: {cases}");

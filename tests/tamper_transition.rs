@@ -121,10 +121,11 @@ fn a_tampered_metric_is_refused() {
 
 #[test]
 fn sandwich_constants_and_structure_are_checked() {
+    // c₁,₀ raised, c₂,₀ lowered (the sandwich constants are per metric).
     for key in ["c1", "c2"] {
         let f = if key == "c1" { 1.5 } else { 0.5 };
         let r = verdict(&format!("chain-{key}"), "rates.periodic", |v| {
-            scale(&mut v["rates"]["periodic"]["witness"]["chain"][key], f)
+            scale(&mut v["rates"]["periodic"]["witness"]["chain"][key][0], f)
         });
         assert!(r.is_some(), "{key}");
     }
