@@ -358,15 +358,23 @@ impl Envelope {
 /// `contraction`, `periodic`, …): read from the certificate's rate claims themselves, so a new
 /// kind of claim is drawn without changes here. Each claim's statement says which norm it
 /// bounds (`‖x_T(t)‖₂ ≤ …` or `‖δ(t)‖₂ ≤ …`); the rate is its proved lower end and the
-/// constant its proved upper end.
+/// constant its proved upper end. A claim about the tree-edge states of *another* tree (the
+/// witness of `paper_best` names its tree) bounds a different vector than the trace's `x_T`, so
+/// it is left out rather than drawn against the wrong norm.
 pub fn envelopes(c: &Certified) -> Vec<Envelope> {
     let Ok(serde_json::Value::Object(rates)) = serde_json::to_value(&c.certificate.rates) else {
         return Vec::new();
     };
+    let own_tree = serde_json::to_value(&c.certificate.assumptions.tree).unwrap_or_default();
     let mut out: Vec<Envelope> = rates
         .iter()
         .filter_map(|(name, claim)| {
             let statement = claim.get("statement")?.as_str()?;
+            if let Some(tree) = claim.pointer("/witness/paper_best/tree") {
+                if *tree != own_tree {
+                    return None;
+                }
+            }
             let norm = if statement.starts_with("‖x_T(t)‖₂") {
                 Norm::TreeEdges
             } else if statement.starts_with("‖δ(t)‖₂") {
