@@ -194,7 +194,11 @@ fn missing_signals_fields_name_the_section_line() {
         ("signals.periodic", "periodic = false\n"),
     ] {
         let net = NET.replace(remove, "");
-        let (_, e) = refused(&format!("missing_field_{}", key.replace('.', "_")), &net, CSV);
+        let (_, e) = refused(
+            &format!("missing_field_{}", key.replace('.', "_")),
+            &net,
+            CSV,
+        );
         assert_eq!(e.location, field(key, Some(6)), "{e}");
         has(&e, &format!("missing field `{key}`"));
     }
