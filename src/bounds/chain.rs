@@ -45,7 +45,7 @@
 //!    up.
 
 use inari::Interval;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use crate::model::Network;
 use crate::rigor::chain::{
@@ -54,6 +54,8 @@ use crate::rigor::chain::{
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::transition::{euclidean_metric, on_disagreement, prove_sandwich};
 use crate::rigor::window::CumulativeIntegrals;
+
+use super::float::{generalized_eigs, stein, symmetric};
 
 /// Tuning of the proposer (defaults: [`ChainOptions::default`]).
 #[derive(Clone, Debug)]
@@ -408,50 +410,6 @@ fn periodic_stein(
     p.iter()
         .all(|m| m.iter().all(|x| x.is_finite()))
         .then_some(p)
-}
-
-/// Solves `P = Q + MᵀPM` by Smith's doubling (`ρ(M) < 1`): `P = Σ_k (Mᵀ)^k Q M^k`.
-fn stein(m: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let mut p = q.clone();
-    let mut mk = m.clone();
-    for _ in 0..64 {
-        let next = &p + mk.transpose() * &p * &mk;
-        mk = &mk * &mk;
-        let done = (&next - &p).norm() <= 1e-17 * next.norm();
-        p = next;
-        if !p.iter().all(|x| x.is_finite()) {
-            return None;
-        }
-        if done {
-            return Some(symmetric(&p));
-        }
-    }
-    None
-}
-
-/// `(X + Xᵀ)/2` with the lower triangle copied from the upper one (exactly symmetric floats).
-fn symmetric(x: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut s = (x + x.transpose()) * 0.5;
-    for a in 0..s.nrows() {
-        for b in 0..a {
-            s[(a, b)] = s[(b, a)];
-        }
-    }
-    s
-}
-
-/// Generalised eigenvalues of the pair `(X, P)`, `P ≻ 0` (floats), ascending.
-fn generalized_eigs(x: &DMatrix<f64>, p: &DMatrix<f64>) -> Option<Vec<f64>> {
-    let l = p.clone().cholesky()?.l();
-    let li = l.try_inverse()?;
-    let s = &li * x * li.transpose();
-    let mut e: Vec<f64> = SymmetricEigen::new(symmetric(&s))
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
-    e.sort_by(f64::total_cmp);
-    e.iter().all(|x| x.is_finite()).then_some(e)
 }
 
 /// Tight `ρ_j`, `c₁,ⱼ`, `c₂,ⱼ` for the metrics `p`, proved; the witness and its proved

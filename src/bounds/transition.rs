@@ -4,7 +4,7 @@
 //! Floats propose `ρ`, `P`, `c₁`, `c₂`; [`crate::rigor::transition`] proves them.
 
 use inari::Interval;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use crate::model::Network;
 use crate::rigor::matrix::IMatrix;
@@ -16,6 +16,7 @@ use crate::rigor::transition::{
 };
 
 use super::chain::chain_outcome;
+use super::float::{generalized_eigs, stein};
 use super::PaperAnalysis;
 use crate::rigor::chain::ChainWitness;
 use crate::rigor::window::CumulativeIntegrals;
@@ -306,40 +307,14 @@ fn prove_rho(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
     None
 }
 
-/// Solves `BᵀPB − P = −G` by Smith's doubling (`ρ(B) < 1`): `P = Σ_k (Bᵀ)^k G B^k`.
-fn stein(b: &DMatrix<f64>, g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let mut p = g.clone();
-    let mut bk = b.clone();
-    for _ in 0..60 {
-        let next = &p + bk.transpose() * &p * &bk;
-        bk = &bk * &bk;
-        let done = (&next - &p).norm() <= 1e-16 * next.norm();
-        p = next;
-        if done {
-            let p = (&p + p.transpose()) * 0.5;
-            return p.iter().all(|x| x.is_finite()).then_some(p);
-        }
-    }
-    None
-}
-
-/// Largest / smallest generalised eigenvalue of the pair `(X, G)`, `G ≻ 0` (floats).
-fn generalized_eigs(x: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
-    let l = g.clone().cholesky().expect("G₀ is positive definite").l();
-    let li = l.try_inverse().expect("invertible");
-    let s = &li * x * li.transpose();
-    let s = (&s + s.transpose()) * 0.5;
-    SymmetricEigen::new(s).eigenvalues.iter().copied().collect()
-}
-
 fn generalized_max(x: &DMatrix<f64>, g: &DMatrix<f64>) -> f64 {
     generalized_eigs(x, g)
-        .into_iter()
-        .fold(f64::NEG_INFINITY, f64::max)
+        .and_then(|e| e.last().copied())
+        .unwrap_or(f64::NAN)
 }
 
 fn generalized_min(x: &DMatrix<f64>, g: &DMatrix<f64>) -> f64 {
     generalized_eigs(x, g)
-        .into_iter()
-        .fold(f64::INFINITY, f64::min)
+        .and_then(|e| e.first().copied())
+        .unwrap_or(f64::NAN)
 }

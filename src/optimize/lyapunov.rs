@@ -12,8 +12,9 @@
 //! Cost: each solve has `d = m(m+1)/2 + 1` variables (`m = n − 1`) and `J + 2` PSD blocks of
 //! size `m`; interior-point work grows like `J·m⁶` for dense blocks, times ~30 bisection steps.
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
+use crate::bounds::float::generalized_eigs;
 use crate::bounds::transition::ContractionRate;
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::rates::contraction_rate;
@@ -90,17 +91,6 @@ fn metric_from(x: &[f64], m: usize) -> DMatrix<f64> {
         p += e * *xi;
     }
     p
-}
-
-/// Generalised eigenvalues of `(X, G)`, `G ≻ 0`, ascending (floats).
-fn gen_eigs(x: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
-    let l = g.clone().cholesky().expect("G₀ ≻ 0").l();
-    let li = l.try_inverse().expect("invertible");
-    let s = &li * x * li.transpose();
-    let s = (&s + s.transpose()) * 0.5;
-    let mut v: Vec<f64> = SymmetricEigen::new(s).eigenvalues.iter().copied().collect();
-    v.sort_by(f64::total_cmp);
-    v
 }
 
 /// Solves the Lyapunov SDP for the window maps `a` (enclosures on `1⊥`) of length `window`.
@@ -193,7 +183,13 @@ pub fn lyapunov_sdp(
     // Prove: P from the solver, c₁/c₂ from its generalised eigenvalues, ρ backing off.
     let p = metric_from(&x[..x.len() - 1], m);
     let p = (&p + p.transpose()) * 0.5;
-    let ge = gen_eigs(&p, &g0);
+    let Some(ge) = generalized_eigs(&p, &g0) else {
+        return LyapunovResult {
+            runs,
+            rho_feasible: Some(rho_f),
+            rate: euclidean.cloned(),
+        };
+    };
     let (c1, c2) = (ge[0] * (1.0 - 1e-9), ge[ge.len() - 1] * (1.0 + 1e-9));
     let pi = IMatrix::from_f64(&p);
     let mut rate = None;
@@ -201,9 +197,8 @@ pub fn lyapunov_sdp(
         let est = af
             .iter()
             .map(|aj| {
-                gen_eigs(&(aj.transpose() * &p * aj), &p)
-                    .last()
-                    .copied()
+                generalized_eigs(&(aj.transpose() * &p * aj), &p)
+                    .and_then(|e| e.last().copied())
                     .unwrap_or(1.0)
             })
             .fold(0.0, f64::max)
