@@ -227,3 +227,41 @@ fn paper_best_claim_and_witness_are_checked() {
     });
     assert!(r.is_some());
 }
+
+#[test]
+fn a_re_pointed_signals_file_is_refused() {
+    // network.toml now names another CSV (same columns, one weight changed); the certificate's
+    // network hash is updated to match, but the signals it certified are not what is parsed.
+    let root = layout("repoint");
+    let fx = root.join("fixtures/paper-4-agents");
+    let csv = std::fs::read_to_string(fx.join("weights.csv")).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    lines[10] = lines[10].replacen(",0.", ",1.", 1);
+    std::fs::write(fx.join("other.csv"), lines.join("\n") + "\n").unwrap();
+    let toml = std::fs::read_to_string(fx.join("network.toml"))
+        .unwrap()
+        .replace("file = \"weights.csv\"", "file = \"other.csv\"");
+    std::fs::write(fx.join("network.toml"), &toml).unwrap();
+    let path = root.join("certificates/paper-4-agents.json");
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    use sha2::Digest;
+    let digest: String = sha2::Sha256::digest(toml.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    for input in v["inputs"].as_array_mut().unwrap() {
+        if input["role"] == "network" {
+            input["sha256"] = Value::from(digest.clone());
+        }
+    }
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let report = check_certificate(&path).expect("checkable");
+    let line = report
+        .results
+        .iter()
+        .find(|r| r.claim.starts_with("inputs parsed"))
+        .expect("line");
+    assert!(line.refusal.as_ref().unwrap().contains("signals file"));
+    assert!(!report.all_hold());
+    let _ = std::fs::remove_dir_all(&root);
+}

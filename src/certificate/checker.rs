@@ -149,6 +149,27 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         return Ok(report(c));
     }
     let net = model::load_network(&network_path)?;
+    // The bytes the model was parsed from must be the certified ones (network and the signals
+    // file it names): this closes both a re-pointed `signals.file` and a change between reads.
+    let parsed_ok = net
+        .inputs
+        .iter()
+        .zip(["network", "signals"])
+        .all(|(f, role)| {
+            cert.inputs
+                .iter()
+                .any(|i| i.role == role && i.sha256 == f.sha256)
+        });
+    if !c.push(
+        "inputs parsed are the certified ones".to_string(),
+        (!parsed_ok).then(|| {
+            "the network file names a signals file, or was read with bytes, other than the \
+             certificate's inputs"
+                .to_string()
+        }),
+    ) {
+        return Ok(report(c));
+    }
     let a = &cert.assumptions;
 
     // Assumptions that must match the inputs.
