@@ -939,3 +939,24 @@ fn crlf_and_byte_order_mark() {
     );
     assert_eq!(net.signals.len(), 3);
 }
+
+#[test]
+fn weight_too_large() {
+    // Finite but absurd magnitudes would overflow integrals and transitions: refused.
+    let e = csv_refused(
+        "weight_too_large",
+        "t,e1,e2,e3,e4\n0,1,0,1,0\n1,0,1e300,0,1\n",
+    );
+    assert_eq!(e.location, line(3));
+    has(&e, "too large");
+    has(&e, "`e2`");
+}
+
+#[test]
+fn gain_too_large() {
+    let net = NET.replace("gain = 1.0", "gain = 1e200");
+    let (path, e) = refused("gain_too_large", &net, CSV);
+    assert_eq!(e.file, path);
+    assert_eq!(e.location, field("gain", Some(2)));
+    has(&e, "too large");
+}

@@ -80,6 +80,9 @@ fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
     let mut delta = est.abs().max(1e-300) * 4.0 * f64::EPSILON;
     for _ in 0..60 {
         let x = est + direction * delta;
+        if !x.is_finite() {
+            break;
+        }
         if proves(x) {
             return x;
         }

@@ -223,7 +223,7 @@ pub fn build_certificate(
             }),
         }
     });
-    let floquet = extra.floquet.map(|f| Estimate {
+    let floquet = extra.floquet.filter(|f| f.is_finite()).map(|f| Estimate {
         estimate: f,
         note: "floating-point estimate, not a bound: −ln ρ(M_τ restricted to 1⊥)/τ; no valid \
                uniform rate exceeds the true value"
@@ -249,17 +249,28 @@ pub fn build_certificate(
         },
         pe: pe_claims(pe),
         rates: RateClaims {
-            paper,
-            paper_best,
-            gramian,
-            contraction,
-            periodic,
-            lyapunov,
+            paper: useful(paper),
+            paper_best: useful(paper_best),
+            gramian: useful(gramian),
+            contraction: useful(contraction),
+            periodic: useful(periodic),
+            lyapunov: useful(lyapunov),
         },
         limit: Limits { floquet },
         optimizer,
         notes,
     }
+}
+
+/// A rate claim worth making: a positive proved rate and a finite constant (a rate that
+/// underflowed to 0, or an unbounded constant, says nothing and is left out).
+fn useful(claim: Option<RateClaim>) -> Option<RateClaim> {
+    claim.filter(|c| {
+        c.lower > 0.0
+            && c.upper.is_finite()
+            && c.constant.upper.is_finite()
+            && c.constant.lower.is_finite()
+    })
 }
 
 /// The PE claims of an analysis.

@@ -348,8 +348,18 @@ fn check_gain_at(
     field: &str,
     line: Option<usize>,
 ) -> Result<(), InputError> {
-    if gain.enclosure.inf() > 0.0 {
+    if gain.enclosure.inf() > 0.0 && gain.nearest <= super::signals::MAX_MAGNITUDE {
         Ok(())
+    } else if gain.enclosure.inf() > 0.0 {
+        Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the gain {} is too large: at most 1e100, so that transitions stay finite",
+                gain.nearest
+            ),
+        ))
     } else {
         Err(InputError::field(
             file,

@@ -260,6 +260,10 @@ pub fn is_negative(d: &Decimal) -> bool {
         || (d.nearest == 0.0 && d.nearest.is_sign_negative() && !d.enclosure.is_singleton())
 }
 
+/// The largest magnitude a time or weight may have: far beyond any physical signal, and small
+/// enough that sums over the samples and products with the gain stay finite in binary64.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 /// Parses one cell; weights (not `time`) must be non-negative.
 fn parse_cell(text: &str, time: bool) -> Result<Decimal, String> {
     let what = if time { "time" } else { "weight" };
@@ -289,6 +293,12 @@ fn parse_cell(text: &str, time: bool) -> Result<Decimal, String> {
     })?;
     if !time && is_negative(&d) {
         return Err(format!("weight `{text}` is negative; weights must be ≥ 0"));
+    }
+    if d.nearest.abs() > MAX_MAGNITUDE {
+        return Err(format!(
+            "`{text}` is too large: {what}s must be at most 1e100 in magnitude (rescale the \
+             signals or the gain), so that integrals and transition matrices stay finite"
+        ));
     }
     Ok(d)
 }

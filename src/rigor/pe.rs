@@ -138,6 +138,12 @@ pub fn prove_mu1_at_least(pb: &WindowProblem<'_>, a: f64) -> Result<(), PeRefusa
     if a <= 0.0 {
         return Ok(());
     }
+    if !a.is_finite() {
+        return Err(PeRefusal {
+            start: Interval::ENTIRE,
+            reason: format!("{a} is not a finite bound"),
+        });
+    }
     for s in pb.candidates() {
         let m = pb.gramian_ends(s).0.shift(point(a));
         if let Err(e) = prove_positive_definite(&m) {
@@ -153,6 +159,12 @@ pub fn prove_mu1_at_least(pb: &WindowProblem<'_>, a: f64) -> Result<(), PeRefusa
 /// Proves `μ₂ ≤ b`: `bI − M_hi(t₀) ≻ 0` at every candidate.
 pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal> {
     let p = pb.coords.p();
+    if !b.is_finite() {
+        return Err(PeRefusal {
+            start: Interval::ENTIRE,
+            reason: format!("{b} is not a finite bound"),
+        });
+    }
     for s in pb.candidates() {
         let m = IMatrix::identity(p)
             .scale(point(b))
