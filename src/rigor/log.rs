@@ -94,7 +94,7 @@ pub fn ln_inv_one_minus(q: Interval) -> Interval {
 /// [`ln_inv_one_minus`] when `q ≤ 1/2`, otherwise `−ln(1 − q)` with [`ln`]. Refuses (returns
 /// the empty interval) when `q` may reach 1 or is negative.
 pub fn ln_inv_one_minus_any(q: Interval) -> Interval {
-    if !(q.inf() >= 0.0) || !(q.sup() < 1.0) {
+    if q.is_empty() || !(q.inf() >= 0.0) || !(q.sup() < 1.0) {
         return Interval::EMPTY;
     }
     if q.sup() <= 0.5 {

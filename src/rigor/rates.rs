@@ -2,7 +2,7 @@
 
 use inari::Interval;
 
-use super::log::{ln, ln_inv_one_minus, ln_inv_one_minus_any};
+use super::log::{ln, ln_inv_one_minus_any};
 use super::scalar::{iv, point, pow_int, sqrt_int};
 
 /// The paper's contraction factor per window (its boxed formula, with `k²` in `K_δ` as its
@@ -22,17 +22,14 @@ pub fn paper_q(
 ) -> Interval {
     let denom = (point(1.0) + k * sqrt_int(p) * lambda_max * mu2).sqr();
     let q = point(2.0) * k * lambda_min * mu1 / denom;
-    let q = q.intersection(iv(0.0, 0.5));
-    if q.is_empty() {
-        // Only possible if the inputs are inconsistent; an empty claim is refused upstream.
-        return q;
-    }
-    q
+    // Empty only for inconsistent inputs; the empty interval then propagates to an empty
+    // rate, which the checker refuses.
+    q.intersection(iv(0.0, 0.5))
 }
 
-/// `rate = ln(1/(1 − q)) / (2T)` (enclosed).
+/// `rate = ln(1/(1 − q)) / (2T)` (enclosed; empty when `q` is empty).
 pub fn paper_rate(q: Interval, window: Interval) -> Interval {
-    ln_inv_one_minus(q) / (point(2.0) * window)
+    ln_inv_one_minus_any(q) / (point(2.0) * window)
 }
 
 /// The paper's envelope constant `√(λ_max / (λ_min (1 − q)))` (enclosed).
