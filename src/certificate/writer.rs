@@ -54,6 +54,11 @@ pub fn build_certificate(
         .iter()
         .map(|&e| net.graph.edges[e].name.clone())
         .collect();
+    let times = if net.signals.periodic {
+        "all real t₀ ≤ t"
+    } else {
+        "all t_0 ≤ t₀ ≤ t ≤ t_N"
+    };
     let window_starts = if net.signals.periodic {
         "every real window start t₀ (the signals repeat with period t_N − t_0)".to_string()
     } else {
@@ -82,7 +87,7 @@ pub fn build_certificate(
         upper: r.rate.sup(),
         constant: b(r.constant),
         statement: format!(
-            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for all t ≥ t₀ and {window_starts}, with \
+            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, with \
              r = rates.paper.lower, C = rates.paper.constant.upper, x_T = D_Tᵀx the tree-edge \
              states (the paper's Theorem, boxed formula with k² in K_δ)"
         ),
@@ -100,7 +105,7 @@ pub fn build_certificate(
             upper: r.rate.sup(),
             constant: b(r.constant),
             statement: format!(
-                "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for all t ≥ t₀ and {window_starts}, \
+                "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, \
                  with r = rates.paper_best.lower, C = rates.paper_best.constant.upper, \
                  x_T = D_Tᵀx for the tree {} (the paper's Theorem for the tree and window in \
                  the witness, which maximise its formula)",
@@ -120,11 +125,6 @@ pub fn build_certificate(
             })),
         })
     });
-    let times = if net.signals.periodic {
-        "all real t₀ ≤ t"
-    } else {
-        "all t_0 ≤ t₀ ≤ t ≤ t_N"
-    };
     let contraction_claim = |name: &str, c: &ContractionRate, windows: usize| RateClaim {
         lower: c.rate.inf(),
         upper: c.rate.sup(),

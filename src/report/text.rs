@@ -96,10 +96,14 @@ pub fn certify_text(c: &Certified) -> String {
             let _ = writeln!(o, "          constant C ∈ {}", show(r.constant));
             let _ = writeln!(
                 o,
-                "guarantee ‖x_T(t)‖₂ ≤ {} · exp(−{} · (t − t₀)) · ‖x_T(t₀)‖₂ for all t ≥ t₀, {}",
+                "guarantee ‖x_T(t)‖₂ ≤ {} · exp(−{} · (t − t₀)) · ‖x_T(t₀)‖₂ for {}",
                 sig_up(r.constant.sup()),
                 sig_down(r.rate.inf()),
-                c.certificate.assumptions.window_starts
+                if net.signals.periodic {
+                    "all real t₀ ≤ t (the signals repeat with period t_N − t_0)"
+                } else {
+                    "all t_0 ≤ t₀ ≤ t ≤ t_N (finite horizon)"
+                }
             );
         }
         None => {
