@@ -29,6 +29,7 @@ use crate::rigor::window::CumulativeIntegrals;
 use super::format::{
     Bound, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim, Witness, SCHEMA,
 };
+use super::statements;
 
 /// The verdict on one claim.
 #[derive(Clone, Debug, PartialEq)]
@@ -173,14 +174,15 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     let a = &cert.assumptions;
 
     // Assumptions that must match the inputs.
+    let periodic = net.signals.periodic;
     let mut assumptions_ok = c.push(
         format!("assumption: hold = {}, periodic = {}", a.hold, a.periodic),
-        (a.hold != "zoh" || a.periodic != net.signals.periodic).then(|| {
-            format!(
-                "the signals are hold = zoh, periodic = {}",
-                net.signals.periodic
-            )
-        }),
+        if a.hold != "zoh" || a.periodic != periodic {
+            Some(format!("the signals are hold = zoh, periodic = {periodic}"))
+        } else {
+            words_refusal(&a.window_starts, &statements::window_starts(periodic))
+                .map(|r| format!("assumptions.window_starts: {r}"))
+        },
     );
     let file_band = net.signals.uncertainty.map(|d| d.nearest);
     assumptions_ok &= c.push(
@@ -234,20 +236,26 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     };
     let pe = &cert.pe;
     let pe_ok = prove_pe(&mut c, "", &pb, pe);
+    words_of_notes(&mut c, &cert, &net, &pb);
     if let Some(claim) = &cert.rates.paper {
         let refusal = paper_refusal(claim, lambda_ok && pe_ok, gain, l, pe, p, window);
-        push_rate(&mut c, "rates.paper", claim, refusal);
+        let words = statements::paper(periodic);
+        push_rate(&mut c, "rates.paper", claim, &words, refusal);
     }
 
     // The paper's formula for another tree and window: its own constants, proved alike.
     if let Some(claim) = &cert.rates.paper_best {
-        let refusal = match &claim.witness {
-            Some(Witness::PaperBest(w)) => {
-                paper_best_refusal(&mut c, claim, w, &net, &cum, gain, horizon)
-            }
-            _ => Some("no paper_best witness (tree, window, constants) given".into()),
+        let (refusal, words) = match &claim.witness {
+            Some(Witness::PaperBest(w)) => (
+                paper_best_refusal(&mut c, claim, w, &net, &cum, gain, horizon),
+                statements::paper_best(periodic, &w.tree),
+            ),
+            _ => (
+                Some("no paper_best witness (tree, window, constants) given".into()),
+                claim.statement.clone(),
+            ),
         };
-        push_rate(&mut c, "rates.paper_best", claim, refusal);
+        push_rate(&mut c, "rates.paper_best", claim, &words, refusal);
     }
 
     // Transition-based rates: one set of grid transitions, re-enclosed from the inputs.
@@ -273,23 +281,26 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
             } else {
                 gramian_refusal(claim, &net, &coords, &phi, l, w, grid.waits)
             };
-            push_rate(&mut c, "rates.gramian", claim, refusal);
+            let words = statements::gramian(periodic);
+            push_rate(&mut c, "rates.gramian", claim, &words, refusal);
         }
         let a: Vec<_> = phi.iter().map(on_disagreement).collect();
         let g0 = euclidean_metric(net.graph.n());
         for (name, claim) in contraction_claims {
             let Some(claim) = claim else { continue };
+            let key = name.trim_start_matches("rates.");
             if let Some(Witness::Chain(w)) = &claim.witness {
                 let refusal = match verify_chain(&net.graph, &cum, gain, w) {
                     Ok((rate, constant)) => rate_refusal(claim, rate, constant),
                     Err(reason) => Some(reason),
                 };
-                push_rate(&mut c, name, claim, refusal);
+                let words = statements::chain(key, periodic, w.rhos.len());
+                push_rate(&mut c, name, claim, &words, refusal);
                 continue;
             }
-            let refusal =
-                contraction_refusal(name, claim, &a, &g0, w, grid.waits, net.signals.periodic);
-            push_rate(&mut c, name, claim, refusal);
+            let refusal = contraction_refusal(name, claim, &a, &g0, w, grid.waits, periodic);
+            let words = statements::contraction(key, periodic);
+            push_rate(&mut c, name, claim, &words, refusal);
         }
     }
     Ok(report(c))
@@ -545,12 +556,59 @@ fn paper_best_refusal(
     )
 }
 
-fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, refusal: Option<String>) {
+/// One line per rate claim. The claim is its numbers and its words: a statement other than
+/// the one `statements` builds for the proved data is refused, whatever the numbers (a failed
+/// proof is the reason reported when both fail).
+fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, words: &str, refusal: Option<String>) {
+    let refusal = refusal.or_else(|| {
+        words_refusal(&claim.statement, words).map(|r| format!("{name}.statement: {r}"))
+    });
     c.push(
         format!(
             "{name} ∈ [{}, {}], constant ≤ {}",
             claim.lower, claim.upper, claim.constant.upper
         ),
+        refusal,
+    );
+}
+
+/// A text the checker vouches for must be exactly the one it rebuilds.
+fn words_refusal(given: &str, proved: &str) -> Option<String> {
+    (given != proved).then(|| format!("the text is not the one proved, which reads \"{proved}\""))
+}
+
+/// The certificate's notes and labels are words too: the notes must be exactly those the
+/// proved data gives (the `μ₁ = 0` note names the exactly singular window the checker finds),
+/// and `limit.floquet` must be labelled an estimate. One line, when there is anything to say.
+fn words_of_notes(c: &mut Claims, cert: &Certificate, net: &Network, pb: &WindowProblem<'_>) {
+    let silent = silent_window(pb);
+    let expected: Vec<String> = silent
+        .iter()
+        .map(|w| {
+            let names: Vec<&str> = w
+                .silent_rows
+                .iter()
+                .map(|&r| net.graph.edges[pb.coords.tree[r]].name.as_str())
+                .collect();
+            statements::silent_note(w.start, &names)
+        })
+        .collect();
+    let floquet = cert.limit.floquet.as_ref();
+    if cert.notes.is_empty() && expected.is_empty() && floquet.is_none() {
+        return;
+    }
+    let refusal = if cert.notes != expected {
+        Some(match expected.first() {
+            Some(e) => format!("the notes must be exactly [\"{e}\"]"),
+            None => "no note follows from the proved data; the certificate has notes".to_string(),
+        })
+    } else {
+        floquet
+            .and_then(|f| words_refusal(&f.note, statements::FLOQUET_NOTE))
+            .map(|r| format!("limit.floquet.note: {r}"))
+    };
+    c.push(
+        "words: notes and labels are the ones the proved data gives".to_string(),
         refusal,
     );
 }

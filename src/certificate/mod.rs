@@ -4,6 +4,7 @@
 
 pub mod checker;
 pub mod format;
+pub mod statements;
 pub mod writer;
 
 pub use checker::{check_certificate, CheckReport, ClaimResult};

@@ -14,6 +14,7 @@ use super::format::{
     PeClaims, RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness,
     WitnessedBound, SCHEMA,
 };
+use super::statements;
 
 /// What a certificate states for the analysis of `net`, to be written at `out`.
 pub fn build_certificate(
@@ -54,16 +55,8 @@ pub fn build_certificate(
         .iter()
         .map(|&e| net.graph.edges[e].name.clone())
         .collect();
-    let times = if net.signals.periodic {
-        "all real t₀ ≤ t"
-    } else {
-        "all t_0 ≤ t₀ ≤ t ≤ t_N"
-    };
-    let window_starts = if net.signals.periodic {
-        "every real window start t₀ (the signals repeat with period t_N − t_0)".to_string()
-    } else {
-        "every window start t₀ in [t_0, t_N − T] (finite horizon)".to_string()
-    };
+    let periodic = net.signals.periodic;
+    let window_starts = statements::window_starts(periodic);
     let pe = &analysis.pe;
     let mut notes = Vec::new();
     if let Some(silent) = &pe.silent {
@@ -71,26 +64,13 @@ pub fn build_certificate(
             .iter()
             .map(|&a| net.graph.edges[analysis.coords.tree[a]].name.as_str())
             .collect();
-        notes.push(format!(
-            "μ₁ = 0: the window starting at t₀ = {} is not persistently exciting (silent tree \
-             edges: {}); no rate is claimed",
-            pe.mu1.start,
-            if names.is_empty() {
-                "none, but the active edges do not connect the graph".to_string()
-            } else {
-                names.join(", ")
-            }
-        ));
+        notes.push(statements::silent_note(pe.mu1.start, &names));
     }
     let paper = analysis.rate.as_ref().map(|r| RateClaim {
         lower: r.rate.inf(),
         upper: r.rate.sup(),
         constant: b(r.constant),
-        statement: format!(
-            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, with \
-             r = rates.paper.lower, C = rates.paper.constant.upper, x_T = D_Tᵀx the tree-edge \
-             states (the paper's Theorem, boxed formula with k² in K_δ)"
-        ),
+        statement: statements::paper(periodic),
         witness: None,
     });
     let paper_best = best.and_then(|pb| {
@@ -104,13 +84,7 @@ pub fn build_certificate(
             lower: r.rate.inf(),
             upper: r.rate.sup(),
             constant: b(r.constant),
-            statement: format!(
-                "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, \
-                 with r = rates.paper_best.lower, C = rates.paper_best.constant.upper, \
-                 x_T = D_Tᵀx for the tree {} (the paper's Theorem for the tree and window in \
-                 the witness, which maximise its formula)",
-                names.join(",")
-            ),
+            statement: statements::paper_best(periodic, &names),
             witness: Some(Witness::PaperBest(PaperBestWitness {
                 tree: names,
                 window: b(pb.window),
@@ -129,12 +103,7 @@ pub fn build_certificate(
         lower: c.rate.inf(),
         upper: c.rate.sup(),
         constant: b(c.constant),
-        statement: format!(
-            "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {times}, with r = rates.{name}.lower, \
-             C = rates.{name}.constant.upper, δ = x − mean(x)·1 the disagreement (every grid \
-             window [t_0 + jT, t_0 + (j+1)T] contracts δ by ρ in the norm of P; δ never grows \
-             in between)"
-        ),
+        statement: statements::contraction(name, periodic),
         witness: Some(Witness::Contraction(ContractionWitness {
             rho: c.rho,
             metric: c.metric.as_ref().map(|p| {
@@ -151,12 +120,7 @@ pub fn build_certificate(
         lower: g.rate.inf(),
         upper: g.rate.sup(),
         constant: b(g.constant),
-        statement: format!(
-            "‖x_T(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖x_T(t₀)‖₂ for {times}, with r = rates.gramian.lower, \
-             C = rates.gramian.constant.upper, x_T = D_Tᵀx the tree-edge states: the paper's \
-             Lyapunov function V = yᵀΛ⁻¹y (= ‖δ‖²) decreases by the factor 1 − λ_min(Λ)·γ over \
-             every grid window, γ from the exact window gramian, and never grows in between"
-        ),
+        statement: statements::gramian(periodic),
         witness: Some(Witness::Gramian(GramianWitness {
             gamma: g.gamma,
             windows: extra.windows,
@@ -173,13 +137,7 @@ pub fn build_certificate(
             lower: c.rate.inf(),
             upper: c.rate.sup(),
             constant: b(c.constant),
-            statement: format!(
-                "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {times}, with r = rates.periodic.lower, \
-                 C = rates.periodic.constant.upper, δ = x − mean(x)·1 the disagreement (each \
-                 period is a chain of {} pieces, piece j contracting from the metric P_(j−1) to \
-                 P_j by ρ_j, P_N = P_0; δ never grows)",
-                c.witness.rhos.len()
-            ),
+            statement: statements::chain("periodic", periodic, c.witness.rhos.len()),
             witness: Some(Witness::Chain(c.witness.clone())),
         },
     });
@@ -225,9 +183,7 @@ pub fn build_certificate(
     });
     let floquet = extra.floquet.filter(|f| f.is_finite()).map(|f| Estimate {
         estimate: f,
-        note: "floating-point estimate, not a bound: −ln ρ(M_τ restricted to 1⊥)/τ; no valid \
-               uniform rate exceeds the true value"
-            .to_string(),
+        note: statements::FLOQUET_NOTE.to_string(),
     });
     Certificate {
         schema: SCHEMA.to_string(),
