@@ -793,8 +793,9 @@ fn inexact_decimals_are_enclosed() {
     let net = ok("inexact_decimals_are_enclosed", &net, csv);
     assert!(!net.gain.enclosure.is_singleton() && net.gain.enclosure.contains(0.1));
     assert!(!net.signals.times[1].enclosure.is_singleton());
+    // 1/10 lies in [pred(0.1f64), 0.1f64]: 0.1f64 = 0.1000000000000000055… is above it.
     let w = net.signals.weights[0][0];
-    assert!(w.inf() < 0.1 && 0.1 < w.sup());
+    assert!(w.inf() < 0.1 && 0.1 == w.sup());
     assert!(net.signals.weights[0][1].is_singleton());
 }
 
@@ -866,7 +867,7 @@ fn lo_hi_columns() {
     assert_eq!((s.weights[0][0].inf(), s.weights[0][0].sup()), (1.0, 2.0));
     assert_eq!(s.nominal[0], [1.5, 0.1, 4.0, 0.0]);
     let w = s.weights[0][1];
-    assert!(w.inf() < 0.1 && 0.1 < w.sup(), "lo = hi = 0.1 is enclosed");
+    assert!(w.inf() < 0.1 && 0.1 == w.sup(), "lo = hi = 0.1 is enclosed");
     assert_eq!((s.weights[0][2].inf(), s.weights[0][2].sup()), (3.0, 5.0));
 }
 

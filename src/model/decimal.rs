@@ -2,9 +2,12 @@
 //!
 //! A decimal `s` is parsed with Rust's correctly rounded parser to the nearest binary64 `x`.
 //! If the decimal *is* that binary64 value, the enclosure is the point `[x, x]` (exact);
-//! otherwise the true value lies strictly between the neighbours of `x`, and the enclosure is
-//! `[pred(x), succ(x)]` (enclosed, width two ulps). Exactness is decided with integer
-//! arithmetic on the digits, never by a floating-point comparison.
+//! otherwise its true value lies strictly between `x` and one neighbour of `x`, and the
+//! enclosure is `[pred(x), x]` or `[x, succ(x)]` (enclosed, one ulp wide: the tightest
+//! binary64 interval). Which side is decided exactly, with integer arithmetic on the digits
+//! and the bits of `x`, never by a floating-point comparison.
+
+use std::cmp::Ordering;
 
 use inari::Interval;
 
@@ -48,11 +51,21 @@ pub fn parse_decimal(text: &str) -> Result<Decimal, DecimalError> {
     if !x.is_finite() {
         return Err(DecimalError::NotFinite);
     }
-    if is_exact(&parts, x) {
-        return Ok(Decimal::exact(x));
-    }
-    let lo = next_down(x);
-    let hi = next_up(x);
+    // The exact value lies on one side of x: the enclosure is x and that neighbour.
+    let above = |v_above_x: bool| {
+        if v_above_x {
+            (x, next_up(x))
+        } else {
+            (next_down(x), x)
+        }
+    };
+    let (lo, hi) = match compare_exact(&parts, x) {
+        Some(Ordering::Equal) => return Ok(Decimal::exact(x)),
+        // |v| > |x|: v is above x when positive, below when negative.
+        Some(Ordering::Greater) => above(!s.starts_with('-')),
+        Some(Ordering::Less) => above(s.starts_with('-')),
+        None => (next_down(x), next_up(x)),
+    };
     Ok(Decimal {
         nearest: x,
         enclosure: Interval::try_from((lo, hi)).map_err(|_| DecimalError::NotFinite)?,
@@ -128,107 +141,119 @@ fn split_numeral(s: &str) -> Option<Numeral<'_>> {
     })
 }
 
-/// Is the numeral's exact value the binary64 `x` (its correctly rounded parse)?
+/// Compares the numeral's exact value `|v|` with `|x|`, `x` its correctly rounded parse.
 ///
-/// The value is `M · 10^E` with integer `M`. It is a binary64 value iff it is dyadic and fits;
-/// since `x` is the correctly rounded parse, "dyadic with ≤ 53 significant bits and in range"
-/// implies `x` equals it (checked below by reconstruction anyway). Dyadicity is decided exactly
-/// in big-integer decimal arithmetic: `M · 10^E` with `E < 0` is dyadic iff `5^(−E)` divides `M`.
-/// Numerals with more than 1200 significant digits are treated as inexact (sound: the enclosure
-/// is then merely two ulps wide).
-fn is_exact(n: &Numeral<'_>, x: f64) -> bool {
+/// Write `|v| = M · 10^E` (integer `M`, its significant digits) and `|x| = m · 2^e` (integer
+/// `m < 2^53`, from the bits of `x`). Multiplying both by `10^max(−E, 0) · 2^max(−e, 0)` gives
+/// two integers, `M · 10^max(E, 0) · 2^max(−e, 0)` and `m · 10^max(−E, 0) · 2^max(e, 0)`,
+/// compared exactly in big-integer arithmetic — never a floating-point comparison.
+/// `None` (undecided; the caller then encloses by both neighbours, which is sound) for
+/// numerals with more than 1200 significant digits or a decimal exponent outside
+/// `[−1500, 400]`: such numerals are refused as overflowing, or lie below `2^−1074` anyway.
+fn compare_exact(n: &Numeral<'_>, x: f64) -> Option<Ordering> {
     let trimmed = n.digits.trim_start_matches('0');
-    if x == 0.0 || trimmed.is_empty() {
-        // An all-zero numeral is exactly zero; a nonzero one that underflowed to 0 is not.
-        return x == 0.0 && trimmed.is_empty();
-    }
     let sig = trimmed.trim_end_matches('0');
-    let e10 = n.exp - n.frac_len + (trimmed.len() - sig.len()) as i64;
-    if sig.len() > 1200 || e10.abs() > 400 {
-        return false;
+    if sig.is_empty() {
+        // An all-zero numeral is exactly zero.
+        return Some(0.0f64.total_cmp(&x.abs()));
     }
-    let mut m = BigDec::from_digits(sig);
-    // value = m · 10^e10 = m · 5^e10 · 2^e10
-    if e10 < 0 {
-        for _ in 0..(-e10) {
-            if !m.div_small_exact(5) {
-                return false;
+    let e10 = n.exp - n.frac_len + (trimmed.len() - sig.len()) as i64;
+    if sig.len() > 1200 || !(-1500..=400).contains(&e10) {
+        return None;
+    }
+    let bits = x.abs().to_bits();
+    let (biased, frac) = ((bits >> 52) as i64, bits & ((1 << 52) - 1));
+    let (m, e2) = if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1 << 52), biased - 1075)
+    };
+    let mut lhs = Big::from_decimal(sig);
+    lhs.mul_pow10(e10.max(0) as u32);
+    lhs.shl((-e2).max(0) as u32);
+    let mut rhs = Big::from_u64(m);
+    rhs.mul_pow10((-e10).max(0) as u32);
+    rhs.shl(e2.max(0) as u32);
+    Some(lhs.cmp(&rhs))
+}
+
+/// A non-negative integer in base `2³²`, least significant limb first, without leading zero
+/// limbs; just enough arithmetic for [`compare_exact`].
+#[derive(PartialEq, Eq)]
+struct Big(Vec<u32>);
+
+impl Big {
+    fn from_u64(v: u64) -> Self {
+        let mut b = Big(vec![v as u32, (v >> 32) as u32]);
+        b.trim();
+        b
+    }
+    fn from_decimal(digits: &str) -> Self {
+        let mut b = Big(Vec::new());
+        // Nine digits at a time: 10⁹ < 2³².
+        for chunk in digits.as_bytes().chunks(9) {
+            let v = chunk.iter().fold(0u32, |a, &d| a * 10 + (d - b'0') as u32);
+            b.mul_add_small(10u32.pow(chunk.len() as u32), v);
+        }
+        b
+    }
+    fn trim(&mut self) {
+        while self.0.last() == Some(&0) {
+            self.0.pop();
+        }
+    }
+    fn mul_add_small(&mut self, f: u32, add: u32) {
+        let mut carry = add as u64;
+        for limb in self.0.iter_mut() {
+            let cur = *limb as u64 * f as u64 + carry;
+            *limb = cur as u32;
+            carry = cur >> 32;
+        }
+        if carry > 0 {
+            self.0.push(carry as u32);
+        }
+        self.trim();
+    }
+    fn mul_pow10(&mut self, mut k: u32) {
+        while k > 0 {
+            let s = k.min(9);
+            self.mul_add_small(10u32.pow(s), 0);
+            k -= s;
+        }
+    }
+    fn shl(&mut self, bits: u32) {
+        if self.0.is_empty() {
+            return;
+        }
+        let (limbs, rem) = ((bits / 32) as usize, bits % 32);
+        if rem > 0 {
+            let mut carry = 0u32;
+            for limb in self.0.iter_mut() {
+                let cur = ((*limb as u64) << rem) | carry as u64;
+                *limb = cur as u32;
+                carry = (cur >> 32) as u32;
+            }
+            if carry > 0 {
+                self.0.push(carry);
             }
         }
-    } else {
-        for _ in 0..e10 {
-            m.mul_small(5);
-        }
+        self.0.splice(0..0, std::iter::repeat_n(0, limbs));
     }
-    let mut e2 = e10;
-    while m.div_small_exact(2) {
-        e2 += 1;
-    }
-    let Some(mi) = m.to_u64() else { return false };
-    if mi >= 1 << 53 {
-        return false;
-    }
-    // m < 2^53 is exact in binary64; scaling by powers of two is exact unless it leaves the
-    // range, which the comparison with x then catches.
-    scale_pow2(mi as f64, e2) == x.abs()
 }
 
-/// A non-negative integer as decimal digits, most significant first; just enough arithmetic
-/// for [`is_exact`].
-struct BigDec(Vec<u8>);
+impl PartialOrd for Big {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
 
-impl BigDec {
-    fn from_digits(s: &str) -> Self {
-        BigDec(s.bytes().map(|b| b - b'0').collect())
-    }
-    /// Divides by `d` if it divides exactly; otherwise leaves `self` unchanged and says false.
-    fn div_small_exact(&mut self, d: u32) -> bool {
-        let mut q = Vec::with_capacity(self.0.len());
-        let mut r = 0u32;
-        for &digit in &self.0 {
-            let cur = r * 10 + digit as u32;
-            q.push((cur / d) as u8);
-            r = cur % d;
-        }
-        if r != 0 {
-            return false;
-        }
-        let lead = q.iter().position(|&v| v != 0).unwrap_or(q.len());
-        q.drain(..lead);
-        self.0 = q;
-        true
-    }
-    fn mul_small(&mut self, f: u32) {
-        let mut carry = 0u32;
-        for digit in self.0.iter_mut().rev() {
-            let cur = *digit as u32 * f + carry;
-            *digit = (cur % 10) as u8;
-            carry = cur / 10;
-        }
-        while carry > 0 {
-            self.0.insert(0, (carry % 10) as u8);
-            carry /= 10;
-        }
-    }
-    fn to_u64(&self) -> Option<u64> {
+impl Ord for Big {
+    fn cmp(&self, other: &Self) -> Ordering {
         self.0
-            .iter()
-            .try_fold(0u64, |acc, &d| acc.checked_mul(10)?.checked_add(d as u64))
+            .len()
+            .cmp(&other.0.len())
+            .then_with(|| self.0.iter().rev().cmp(other.0.iter().rev()))
     }
-}
-
-fn scale_pow2(mut v: f64, mut e: i64) -> f64 {
-    while e > 0 {
-        let s = e.min(1000);
-        v *= 2f64.powi(s as i32);
-        e -= s;
-    }
-    while e < 0 {
-        let s = (-e).min(1000);
-        v /= 2f64.powi(s as i32);
-        e += s;
-    }
-    v
 }
 
 /// The largest binary64 strictly below finite `x`.
@@ -270,17 +295,166 @@ mod tests {
     #[test]
     fn inexact_decimals_are_enclosed_by_neighbours() {
         let d = parse_decimal("0.1").unwrap();
-        assert!(d.enclosure.inf() < 0.1 && 0.1 < d.enclosure.sup());
-        // 0.1 = 1/10 lies strictly between the neighbours of 0.1f64 – and 0.1f64 itself is
-        // above 1/10, so pred(x) < 1/10 < x.
+        // 0.1f64 itself is above 1/10, so pred(x) < 1/10 < x = the upper end.
+        assert!(d.enclosure.inf() < 0.1 && 0.1 == d.enclosure.sup());
         let d = parse_decimal("6.283185307179586").unwrap();
-        assert!(d.enclosure.inf() < d.nearest && d.nearest < d.enclosure.sup());
+        assert!(d.enclosure.inf() <= d.nearest && d.nearest <= d.enclosure.sup());
+        assert!(!d.enclosure.is_singleton());
         // A binary64 printed in full is exact.
         let d = parse_decimal("0.1000000000000000055511151231257827021181583404541015625").unwrap();
         assert!(d.enclosure.is_singleton());
         // 5e-324 is not 2^-1074 exactly: enclosed.
         let d = parse_decimal("5e-324").unwrap();
         assert!(d.enclosure.inf() <= 5e-324 && 5e-324 <= d.enclosure.sup());
+    }
+
+    /// `(negative, significant digits, exponent)` with value `±0.d₁d₂… · 10^exponent`, from a
+    /// plain or scientific numeral; zero is `(false, "", 0)`.
+    fn exact_parts(s: &str) -> (bool, String, i64) {
+        let (neg, s) = match s.strip_prefix('-') {
+            Some(r) => (true, r),
+            None => (false, s.strip_prefix('+').unwrap_or(s)),
+        };
+        let (mant, exp) = match s.find(['e', 'E']) {
+            Some(i) => (&s[..i], s[i + 1..].parse::<i64>().unwrap()),
+            None => (s, 0),
+        };
+        let (int, frac) = mant.split_once('.').unwrap_or((mant, ""));
+        let all = format!("{int}{frac}");
+        let lead = all.len() - all.trim_start_matches('0').len();
+        let digits = all.trim_matches('0').to_string();
+        if digits.is_empty() {
+            return (false, String::new(), 0);
+        }
+        (neg, digits, int.len() as i64 - lead as i64 + exp)
+    }
+
+    /// Exact comparison of two numerals, by their digits (independent of `compare_exact`).
+    fn cmp_numerals(a: &str, b: &str) -> Ordering {
+        let (na, da, ea) = exact_parts(a);
+        let (nb, db, eb) = exact_parts(b);
+        let mag = |d: &str, e: i64| (!d.is_empty(), e);
+        let abs = if da.is_empty() || db.is_empty() {
+            (!da.is_empty()).cmp(&!db.is_empty())
+        } else {
+            mag(&da, ea).cmp(&mag(&db, eb)).then_with(|| {
+                let w = da.len().max(db.len());
+                format!("{da:0<w$}").cmp(&format!("{db:0<w$}"))
+            })
+        };
+        match (na && !da.is_empty(), nb && !db.is_empty()) {
+            (false, false) => abs,
+            (true, true) => abs.reverse(),
+            (false, true) => Ordering::Greater,
+            (true, false) => Ordering::Less,
+        }
+    }
+
+    /// The exact decimal expansion of a binary64 (at most 767 significant digits: 1100 is exact).
+    fn exact_text(x: f64) -> String {
+        format!("{x:.1100e}")
+    }
+
+    fn assert_tight(s: &str) {
+        let d = parse_decimal(s).unwrap();
+        let (lo, hi) = (d.enclosure.inf(), d.enclosure.sup());
+        assert_ne!(
+            cmp_numerals(&exact_text(lo), s),
+            Ordering::Greater,
+            "{s}: lower end {lo:e} is above the decimal"
+        );
+        assert_ne!(
+            cmp_numerals(&exact_text(hi), s),
+            Ordering::Less,
+            "{s}: upper end {hi:e} is below the decimal"
+        );
+        if lo == hi {
+            assert_eq!(cmp_numerals(&exact_text(lo), s), Ordering::Equal, "{s}");
+        } else {
+            assert_eq!(
+                hi,
+                next_up(lo),
+                "{s}: [{lo:e}, {hi:e}] is wider than one ulp"
+            );
+            assert!(lo == d.nearest || hi == d.nearest, "{s}");
+        }
+    }
+
+    #[test]
+    fn inexact_decimals_are_enclosed_by_one_ulp() {
+        // 0.1f64 is above 1/10: the tight enclosure is [pred(0.1), 0.1].
+        let d = parse_decimal("0.1").unwrap();
+        assert_eq!(
+            (d.enclosure.inf(), d.enclosure.sup()),
+            (0.09999999999999999, 0.1)
+        );
+        // 0.3f64 is below 3/10.
+        let d = parse_decimal("0.3").unwrap();
+        assert_eq!((d.enclosure.inf(), d.enclosure.sup()), (0.3, next_up(0.3)));
+        let d = parse_decimal("-0.1").unwrap();
+        assert_eq!(
+            (d.enclosure.inf(), d.enclosure.sup()),
+            (-0.1, -0.09999999999999999)
+        );
+        for s in [
+            "0.1",
+            "-0.1",
+            "0.3",
+            "1.1",
+            "1e-5",
+            "3.14159",
+            "6.283185307179586",
+            "1e-320",
+            "5e-324",
+            "2e-324",
+            "1e-400",
+            "-1e-400",
+            "1.7976931348623157e308",
+            "123456789e-30",
+            "0.30000000000000004",
+            "9007199254740993",
+            "1e22",
+            "1e23",
+            "0.0000",
+            "1024e-3",
+        ] {
+            assert_tight(s);
+        }
+    }
+
+    /// Seeded random numerals of every shape: every enclosure contains the decimal and is one
+    /// ulp wide (or a point exactly when the decimal is a binary64).
+    #[test]
+    fn random_decimals_are_enclosed_tightly() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |k: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % k
+        };
+        for _ in 0..3000 {
+            let digits: String = (0..1 + next(25))
+                .map(|_| (b'0' + next(10) as u8) as char)
+                .collect();
+            let point = next(digits.len() as u64 + 1) as usize;
+            let exp = next(640) as i64 - 330;
+            let sign = if next(2) == 0 { "" } else { "-" };
+            let s = format!("{sign}{}.{}e{exp}", &digits[..point], &digits[point..]);
+            let s = if s.contains(".e") {
+                s.replace(".e", ".0e")
+            } else {
+                s
+            };
+            let s = if s.starts_with('.') || s.starts_with("-.") {
+                s.replacen('.', "0.", 1)
+            } else {
+                s
+            };
+            if s.parse::<f64>().is_ok_and(f64::is_finite) {
+                assert_tight(&s);
+            }
+        }
     }
 
     #[test]

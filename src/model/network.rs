@@ -745,7 +745,7 @@ impl<'a> Source<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::decimal::{next_down, next_up};
+    use crate::model::decimal::next_down;
 
     #[derive(Deserialize)]
     struct One {
@@ -759,15 +759,17 @@ mod tests {
     }
 
     #[test]
-    fn inexact_float_is_enclosed_by_its_neighbours() {
+    fn inexact_float_is_enclosed_by_one_neighbour() {
         let tau = std::f64::consts::TAU;
         let d = num("x = 6.283185307179586 # TAU\n").unwrap();
         assert!(!d.enclosure.is_singleton());
         assert_eq!(d.nearest, tau);
+        // The decimal 6.283185307179586 is below the binary64 TAU = 6.28318530717958623…
         assert_eq!(d.enclosure.inf(), next_down(tau));
-        assert_eq!(d.enclosure.sup(), next_up(tau));
+        assert_eq!(d.enclosure.sup(), tau);
+        // 1/10 is below 0.1f64 = 0.1000000000000000055…
         let d = num("x = 0.1").unwrap();
-        assert!(d.enclosure.inf() < 0.1 && 0.1 < d.enclosure.sup());
+        assert_eq!((d.enclosure.inf(), d.enclosure.sup()), (next_down(0.1), 0.1));
     }
 
     #[test]
