@@ -361,7 +361,7 @@ pub fn parse_gains(list: &str) -> Result<Vec<(String, f64)>, InputError> {
         }
         let g = parse_override(item, "--gains").map_err(|e| bad(format!("{at}: {}", e.message)))?;
         check_gain(&g, Path::new(COMMAND_LINE), "--gains")
-            .map_err(|_| bad(format!("{at}: `{item}`: the gain must be > 0")))?;
+            .map_err(|e| bad(format!("{at}: `{item}`: {}", e.message)))?;
         out.push((item.to_string(), g.nearest));
     }
     Ok(out)

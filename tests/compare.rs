@@ -396,6 +396,11 @@ fn gains_lists_are_parsed_exactly_or_refused_by_item() {
         ("1,,2", &["--gains", "item 2", "empty"][..]),
         ("", &["--gains", "empty"][..]),
         ("1,inf", &["--gains", "item 2", "`inf`"][..]),
+        // Too large is its own reason, not "must be > 0" (issue I.3).
+        (
+            "1,1e101",
+            &["--gains", "item 2", "`1e101`", "too large", "1e100"][..],
+        ),
     ] {
         let e = parse_gains(list).unwrap_err().to_string();
         for p in phrases {

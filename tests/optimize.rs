@@ -217,3 +217,28 @@ fn tampered_lyapunov_witness_is_refused() {
     });
     assert!(r.unwrap().contains("rate proved only ≥"));
 }
+
+/// Above `max_lyapunov_dim` nothing is solved, so nothing is claimed: no `rates.lyapunov`
+/// copy of the Euclidean contraction (issue I.8), and one run recorded as skipped.
+#[test]
+fn skipped_lyapunov_sdp_claims_nothing() {
+    use pecert::optimize::lyapunov::lyapunov_sdp;
+    let half = inari::Interval::try_from((0.5, 0.5)).unwrap();
+    let zero = inari::Interval::try_from((0.0, 0.0)).unwrap();
+    let a = pecert::rigor::matrix::IMatrix::from_fn(3, 3, |i, j| if i == j { half } else { zero });
+    let window = inari::Interval::try_from((1.0, 1.0)).unwrap();
+    let settings = SolverSettings {
+        max_lyapunov_dim: 2,
+        ..SolverSettings::default()
+    };
+    let r = lyapunov_sdp(&[a], window, 0, None, &settings);
+    assert!(r.rate.is_none(), "a skipped SDP proposed a metric");
+    assert_eq!(r.runs.len(), 1);
+    assert!(
+        r.runs[0]
+            .status
+            .starts_with("Skipped: metric dimension 3 > 2"),
+        "{}",
+        r.runs[0].status
+    );
+}

@@ -164,7 +164,7 @@ fn untampered_copy_holds() {
         "input ../fixtures/paper-4-agents/network.toml",
         "input ../fixtures/paper-4-agents/weights.csv",
         "assumption: hold = zoh, periodic = true",
-        "assumption: uncertainty band None",
+        "assumption: no relative band (uncertainty not set",
         "assumption: tree e1,e2,e3",
         "assumption: gain",
         "assumption: window",
@@ -564,11 +564,14 @@ fn uncertainty_added_is_refused() {
             .unwrap()
             .insert("uncertainty".into(), json!(0.01));
     });
-    refused(
+    // Said in words and numbers, not as Rust debug text (issue I.7).
+    let why = refused(
         &r,
-        "assumption: uncertainty band Some(0.01)",
-        "band is None",
+        "assumption: relative band uncertainty = 0.01: every weight anywhere in \
+         [w·(1 − 0.01), w·(1 + 0.01)]",
+        "the network file says: no relative band",
     );
+    assert!(!why.contains("None") && !why.contains("Some("), "{why}");
 }
 
 // --- inputs ----------------------------------------------------------------------------------

@@ -186,8 +186,9 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     );
     let file_band = net.signals.uncertainty.map(|d| d.nearest);
     assumptions_ok &= c.push(
-        format!("assumption: uncertainty band {:?}", a.uncertainty),
-        (a.uncertainty != file_band).then(|| format!("the network file's band is {file_band:?}")),
+        format!("assumption: {}", band_words(a.uncertainty)),
+        (a.uncertainty != file_band)
+            .then(|| format!("the network file says: {}", band_words(file_band))),
     );
     let tree = tree_indices(&net, &a.tree);
     assumptions_ok &= c.push(
@@ -641,6 +642,18 @@ fn upper_refusal(proved_upper: f64, claimed: f64) -> Option<String> {
 
 fn lower_refusal(proved_lower: f64, claimed: f64) -> Option<String> {
     (proved_lower < claimed).then(|| format!("proved only ≥ {proved_lower}"))
+}
+
+/// The relative band `[signals] uncertainty`, in words.
+fn band_words(band: Option<f64>) -> String {
+    match band {
+        Some(r) => format!(
+            "relative band uncertainty = {r}: every weight anywhere in [w·(1 − {r}), w·(1 + {r})]"
+        ),
+        None => "no relative band (uncertainty not set; `_lo,_hi` columns, if any, give the \
+                 band of each sample)"
+            .to_string(),
+    }
 }
 
 fn positive_interval(b: &Bound) -> Option<Interval> {

@@ -769,7 +769,10 @@ mod tests {
         assert_eq!(d.enclosure.sup(), tau);
         // 1/10 is below 0.1f64 = 0.1000000000000000055…
         let d = num("x = 0.1").unwrap();
-        assert_eq!((d.enclosure.inf(), d.enclosure.sup()), (next_down(0.1), 0.1));
+        assert_eq!(
+            (d.enclosure.inf(), d.enclosure.sup()),
+            (next_down(0.1), 0.1)
+        );
     }
 
     #[test]

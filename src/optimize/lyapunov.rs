@@ -120,10 +120,11 @@ pub fn lyapunov_sdp(
             ),
             iterations: 0,
         });
+        // Nothing was solved: no Lyapunov claim (the Euclidean contraction stands on its own).
         return LyapunovResult {
             runs,
             rho_feasible: None,
-            rate: euclidean.cloned(),
+            rate: None,
         };
     }
     let g0i = euclidean_metric(m + 1);

@@ -239,6 +239,15 @@ pub fn certify_text(c: &Certified) -> String {
             );
         }
         let l = &opt.lyapunov;
+        let skipped: Vec<&str> = l
+            .runs
+            .iter()
+            .filter_map(|r| r.status.strip_prefix("Skipped: "))
+            .collect();
+        if let (Some(why), true) = (skipped.first(), skipped.len() == l.runs.len()) {
+            let _ = writeln!(o, "Lyapunov SDP skipped ({why}): no rates.lyapunov claim");
+            return o;
+        }
         let failed = l
             .runs
             .iter()
