@@ -47,3 +47,28 @@ pub fn generalized_eigs(x: &DMatrix<f64>, p: &DMatrix<f64>) -> Option<Vec<f64>> 
     e.sort_by(f64::total_cmp);
     e.iter().all(|x| x.is_finite()).then_some(e)
 }
+
+/// Most QR sweeps of the real Schur decomposition in [`spectral_radius`]; nalgebra's
+/// `complex_eigenvalues` iterates without limit, and on matrices near the precision floor
+/// (entries ~1e-17 around a rank-one projection) it did not converge at all.
+const SCHUR_MAX_ITER: usize = 10_000;
+
+/// Spectral radius `max |λ|` of a square float matrix (an estimate, never a bound), from a
+/// real Schur decomposition with a bounded number of iterations on the matrix scaled to unit
+/// largest entry. `None` when it does not converge or the matrix is not finite.
+pub fn spectral_radius(m: &DMatrix<f64>) -> Option<f64> {
+    let s = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if !s.is_finite() {
+        return None;
+    }
+    if s == 0.0 {
+        return Some(0.0);
+    }
+    let schur = nalgebra::linalg::Schur::try_new(m / s, f64::EPSILON, SCHUR_MAX_ITER)?;
+    let rho = schur
+        .complex_eigenvalues()
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    rho.is_finite().then_some(rho * s)
+}

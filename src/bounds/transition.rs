@@ -138,6 +138,15 @@ pub fn transition_rates(
         rate,
         constant,
     });
+    // No uniform rate exceeds the true Floquet rate, so an estimate below a proved rate (or
+    // not positive) is float noise, not an estimate: it is left out rather than printed.
+    let proved = [&contraction, &periodic]
+        .into_iter()
+        .flatten()
+        .map(|c| c.rate.inf())
+        .chain(chain.as_ref().map(|c| c.rate.inf()))
+        .fold(0.0, f64::max);
+    let floquet = floquet.filter(|&f| f.is_finite() && f > 0.0 && f >= proved * (1.0 - 1e-6));
     TransitionRates {
         windows: grid.starts.len(),
         gramian,
@@ -238,13 +247,10 @@ pub fn euclidean_contraction(
 /// The Floquet rate `−ln ρ(M_τ|₁⊥)/τ` in floating point (an estimate, not a bound), from the
 /// monodromy on `1⊥` (see [`on_disagreement`]).
 pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
-    let m = a.mid();
-    let rho = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
-    -rho.ln() / period.mid()
+    match super::float::spectral_radius(&a.mid()) {
+        Some(rho) => -rho.ln() / period.mid(),
+        None => f64::NAN,
+    }
 }
 
 /// Periodic rate: a metric `P` from the Stein equation `AᵀPA − ρ′²P = −G₀` for the monodromy
@@ -253,11 +259,7 @@ pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
 pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<ContractionRate> {
     let am = a.mid();
     let n1 = am.nrows();
-    let spectral = am
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let spectral = super::float::spectral_radius(&am)?;
     if !(spectral > 0.0 && spectral < 1.0) {
         return None;
     }

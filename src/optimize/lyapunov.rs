@@ -130,14 +130,10 @@ pub fn lyapunov_sdp(
     let g0i = euclidean_metric(m + 1);
     let g0 = g0i.mid();
     let af: Vec<DMatrix<f64>> = a.iter().map(|x| x.mid()).collect();
+    // A window whose spectral radius cannot be computed gives the bisection no lower end.
     let spectral = af
         .iter()
-        .map(|x| {
-            x.complex_eigenvalues()
-                .iter()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max)
-        })
+        .map(|x| crate::bounds::float::spectral_radius(x).unwrap_or(f64::NAN))
         .fold(0.0, f64::max);
     let hi0 = euclidean.map_or(0.999_999, |e| e.rho);
     if !(spectral > 0.0 && spectral < hi0) {
