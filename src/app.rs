@@ -8,11 +8,13 @@ use crate::bounds::paper_best::{paper_best, PaperBest};
 use crate::bounds::transition::{grid_transitions, transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
 use crate::certificate::writer::build_certificate;
-use crate::certificate::{check_certificate, Certificate};
+use crate::certificate::{check_certificate_with, Certificate};
 use crate::model::network::{
     check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
 };
-use crate::model::{load_network, InputError, Network};
+use crate::model::{
+    load_network_limited, InputError, InputPolicy, Network, DEFAULT_MAX_INPUT_BYTES,
+};
 use crate::optimize::lyapunov::{lyapunov_sdp, LyapunovResult};
 use crate::optimize::mu1::{mu1_program, Mu1Result};
 use crate::optimize::SolverSettings;
@@ -40,6 +42,9 @@ pub struct CertifyArgs {
     pub out: Option<PathBuf>,
     /// Run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
     pub optimize: bool,
+    /// Size cap on each input file (`--max-input-bytes`; default
+    /// [`DEFAULT_MAX_INPUT_BYTES`]).
+    pub max_input_bytes: Option<u64>,
 }
 
 /// What `--optimize` found (the solver proposes; only proved numbers become claims).
@@ -66,7 +71,7 @@ pub struct Certified {
 
 /// Loads the network, applies overrides, analyses, and builds the certificate.
 pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
-    let mut net = load_network(&args.network)?;
+    let mut net = load_network_limited(&args.network, max_bytes(args.max_input_bytes))?;
     let cl = Path::new(COMMAND_LINE);
     if let Some(g) = &args.gain {
         let g = parse_override(g, "--gain")?;
@@ -177,12 +182,19 @@ pub fn certify_report(c: &Certified) -> String {
     crate::report::text::certify_text(c)
 }
 
-/// Runs `check` on each certificate; returns the text and the exit code.
-pub fn check(paths: &[PathBuf]) -> (String, i32) {
+/// The size cap on each input file: `flag` (`--max-input-bytes`), else the default.
+fn max_bytes(flag: Option<u64>) -> u64 {
+    flag.unwrap_or(DEFAULT_MAX_INPUT_BYTES)
+}
+
+/// Runs `check` on each certificate under `policy` (the CLI confines the inputs a certificate
+/// names to the working directory's tree and `--allow-inputs`); returns the text and the exit
+/// code.
+pub fn check(paths: &[PathBuf], policy: &InputPolicy) -> (String, i32) {
     let mut out = String::new();
     let mut code = exit::OK;
     for p in paths {
-        match check_certificate(p) {
+        match check_certificate_with(p, policy) {
             Ok(report) => {
                 out.push_str(&format!("{}\n", p.display()));
                 for r in &report.results {
@@ -230,6 +242,8 @@ pub struct SimulateArgs {
     pub csv: Option<PathBuf>,
     /// No progress bar.
     pub quiet: bool,
+    /// Size cap on each input file (`--max-input-bytes`).
+    pub max_input_bytes: Option<u64>,
 }
 
 /// What `pecert simulate` did.
@@ -256,7 +270,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
     let show = enabled(args.quiet);
     // Validate the arguments against the network before the (possibly long) certification.
     let until = parse_override(&args.until, "--until")?.nearest;
-    let net = load_network(&args.network)?;
+    let net = load_network_limited(&args.network, max_bytes(args.max_input_bytes))?;
     let n = net.graph.n();
     let x0 = sim::parse_state(&args.x0, n, "--x0")?;
     let y0 = match &args.y0 {
@@ -269,6 +283,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
         certify(&CertifyArgs {
             network: args.network.clone(),
             gain: args.gain.clone(),
+            max_input_bytes: args.max_input_bytes,
             ..Default::default()
         })?
     };
@@ -334,6 +349,8 @@ pub struct CompareArgs {
     pub optimize: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Size cap on each input file (`--max-input-bytes`).
+    pub max_input_bytes: Option<u64>,
 }
 
 /// What `pecert compare` found.
@@ -387,6 +404,7 @@ pub fn compare(args: &CompareArgs) -> Result<Compared, InputError> {
             gain: Some(text.clone()),
             window: args.window.clone(),
             optimize: args.optimize,
+            max_input_bytes: args.max_input_bytes,
             ..Default::default()
         })?;
         runs.push((text.clone(), c));

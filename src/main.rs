@@ -45,12 +45,22 @@ enum Command {
         /// No progress spinner.
         #[arg(long, short)]
         quiet: bool,
+        /// Largest input file read, in bytes (each of network.toml, the signals CSV).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        max_input_bytes: Option<u64>,
     },
     /// Re-prove every claim of the certificates from their inputs.
     Check {
         /// Certificate files.
         #[arg(required = true)]
         certificates: Vec<PathBuf>,
+        /// A folder (besides the working directory's tree) that the input files named by a
+        /// certificate may be in; repeatable.
+        #[arg(long, value_name = "DIR")]
+        allow_inputs: Vec<PathBuf>,
+        /// Largest file read, in bytes (each certificate and each input it names).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        max_input_bytes: Option<u64>,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
     Simulate {
@@ -80,6 +90,9 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Largest input file read, in bytes (each of network.toml, the signals CSV).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        max_input_bytes: Option<u64>,
     },
     /// Certify at several gains and compare every proved rate with the Floquet limit.
     Compare {
@@ -103,6 +116,9 @@ enum Command {
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
+        /// Largest input file read, in bytes (each of network.toml, the signals CSV).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        max_input_bytes: Option<u64>,
     },
     /// Write a fixture's input files.
     Fixture {
@@ -124,6 +140,7 @@ fn main() -> ExitCode {
             out,
             optimize,
             quiet,
+            max_input_bytes,
         } => {
             let args = CertifyArgs {
                 network,
@@ -132,6 +149,7 @@ fn main() -> ExitCode {
                 tree,
                 out: out.clone(),
                 optimize,
+                max_input_bytes,
             };
             // Shown only on a terminal and only once the work takes a noticeable time.
             let mut spinner = Spinner::new("certifying", enabled(quiet));
@@ -166,11 +184,25 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Check { certificates } => {
-            let (text, code) = app::check(&certificates);
-            print!("{text}");
-            code
-        }
+        Command::Check {
+            certificates,
+            allow_inputs,
+            max_input_bytes,
+        } => match pecert::model::Confinement::new(&allow_inputs) {
+            Ok(confinement) => {
+                let policy = pecert::model::InputPolicy {
+                    max_bytes: max_input_bytes.unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
+                    confinement: Some(confinement),
+                };
+                let (text, code) = app::check(&certificates, &policy);
+                print!("{text}");
+                code
+            }
+            Err(e) => {
+                eprintln!("pecert: {e}");
+                exit::BAD_INPUT
+            }
+        },
         Command::Simulate {
             network,
             x0,
@@ -181,6 +213,7 @@ fn main() -> ExitCode {
             csv,
             json,
             quiet,
+            max_input_bytes,
         } => {
             let args = app::SimulateArgs {
                 network,
@@ -191,6 +224,7 @@ fn main() -> ExitCode {
                 plot,
                 csv,
                 quiet,
+                max_input_bytes,
             };
             match app::simulate(&args) {
                 Ok(s) => {
@@ -224,6 +258,7 @@ fn main() -> ExitCode {
             json,
             optimize,
             quiet,
+            max_input_bytes,
         } => {
             let args = app::CompareArgs {
                 network,
@@ -232,6 +267,7 @@ fn main() -> ExitCode {
                 plot,
                 optimize,
                 quiet,
+                max_input_bytes,
             };
             match app::compare(&args) {
                 Ok(c) => {

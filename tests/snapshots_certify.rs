@@ -52,9 +52,11 @@ fn certificate_json() {
         input["path"] = Value::from(name);
     }
     insta::assert_json_snapshot!("certificate_json", cert);
-    // The written certificate checks (exit 0) where it was written.
+    // The written certificate checks (exit 0) where it was written, once the fixture's folder
+    // (outside the working directory's tree) is allowed.
     let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
-        .args(["check", "cert.json"])
+        .args(["check", "cert.json", "--allow-inputs"])
+        .arg(network().parent().unwrap())
         .current_dir(&dir)
         .output()
         .unwrap();

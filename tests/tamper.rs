@@ -115,9 +115,12 @@ fn show(report: &CheckReport) -> String {
 
 /// Runs `pecert check <paths…>`: (exit code, stdout + stderr).
 fn bin_check(paths: &[&Path]) -> (i32, String) {
+    // Run from the temporary folder that holds every scratch tree: `check` reads only inputs
+    // inside its working directory's tree (or --allow-inputs folders).
     let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
         .arg("check")
         .args(paths)
+        .current_dir(std::env::temp_dir())
         .output()
         .expect("run pecert");
     let text = format!(

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use inari::Interval;
 use sha2::{Digest, Sha256};
 
-use crate::model::{self, InputError, Network, TreeCoords};
+use crate::model::{self, InputError, InputPolicy, Network, TreeCoords};
 use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
 use crate::rigor::matrix::IMatrix;
@@ -95,16 +95,38 @@ impl Claims {
     }
 }
 
-/// Reads and re-proves the certificate at `path`.
+const PARSED_CLAIM: &str = "inputs parsed are the certified ones";
+const PARSED_REFUSAL: &str = "the network file names a signals file, or was read with bytes, \
+                              other than the certificate's inputs";
+
+/// Reads and re-proves the certificate at `path` under the default [`InputPolicy`]: the size
+/// cap [`model::DEFAULT_MAX_INPUT_BYTES`] on every file, no folder rule for the inputs (the
+/// `check` command confines them; see [`check_certificate_with`]).
 pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::file(path, format!("cannot read certificate: {e}")))?;
+    check_certificate_with(path, &InputPolicy::default())
+}
+
+/// Reads and re-proves the certificate at `path`. Every file is read with
+/// [`model::read_input`] (regular files of at most `policy.max_bytes`); each input the
+/// certificate names must be admitted by `policy.confinement` before it is read, and is hashed
+/// before anything parses it: a file whose SHA-256 is not the certificate's is never parsed
+/// (so none of its text reaches a message).
+pub fn check_certificate_with(
+    path: &Path,
+    policy: &InputPolicy,
+) -> Result<CheckReport, CheckError> {
+    let bytes = model::read_input(path, "certificate", policy.max_bytes)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| InputError::file(path, "cannot read certificate: it is not valid UTF-8"))?;
     let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
         InputError::line(
             path,
             e.line(),
             Some(e.column()),
-            format!("not a pecert certificate: {e}"),
+            format!(
+                "not a pecert certificate: {}",
+                model::error::excerpt_to(&e.to_string(), 240)
+            ),
         )
     })?;
     let mut c = Claims {
@@ -119,7 +141,10 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
             path,
             "schema",
             None,
-            format!("schema `{}` is not `{SCHEMA}`", cert.schema),
+            format!(
+                "schema `{}` is not `{SCHEMA}`",
+                model::excerpt(&cert.schema)
+            ),
         )
         .into());
     }
@@ -130,13 +155,19 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     let mut inputs_ok = true;
     for input in &cert.inputs {
         let p = base.join(&input.path);
-        let bytes = std::fs::read(&p)
-            .map_err(|e| InputError::file(&p, format!("cannot read input: {e}")))?;
+        if let Some(confinement) = &policy.confinement {
+            confinement.admit(&p, &input.path)?;
+        }
+        let bytes = model::read_input(&p, "input", policy.max_bytes)?;
         let digest = hex(&Sha256::digest(&bytes));
         inputs_ok &= c.push(
             format!("input {} ({}) unchanged", input.path, input.role),
-            (digest != input.sha256)
-                .then(|| format!("SHA-256 is {digest}, certificate says {}", input.sha256)),
+            (digest != input.sha256).then(|| {
+                format!(
+                    "SHA-256 is {digest}, certificate says {}",
+                    model::excerpt(&input.sha256)
+                )
+            }),
         );
         if input.role == "network" {
             network_path = Some(p);
@@ -148,7 +179,34 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
     if !inputs_ok {
         return Ok(report(c));
     }
-    let net = model::load_network(&network_path)?;
+    // The model is parsed only from certified bytes: each file load_network reads (the
+    // network file, then the signals file it names) is admitted, read and hashed here first.
+    let mut uncertified = false;
+    let loaded = model::load_network_from(&network_path, &mut |p, role| {
+        if let Some(confinement) = &policy.confinement {
+            confinement.admit(p, &p.to_string_lossy())?;
+        }
+        let bytes = model::read_input(p, role.noun(), policy.max_bytes)?;
+        let digest = hex(&Sha256::digest(&bytes));
+        if cert
+            .inputs
+            .iter()
+            .any(|i| i.role == role.as_str() && i.sha256 == digest)
+        {
+            Ok(bytes)
+        } else {
+            uncertified = true;
+            Err(InputError::file(p, "not a certified input"))
+        }
+    });
+    let net = match loaded {
+        Ok(net) => net,
+        Err(_) if uncertified => {
+            c.push(PARSED_CLAIM.to_string(), Some(PARSED_REFUSAL.to_string()));
+            return Ok(report(c));
+        }
+        Err(e) => return Err(e.into()),
+    };
     // The bytes the model was parsed from must be the certified ones (network and the signals
     // file it names): this closes both a re-pointed `signals.file` and a change between reads.
     let parsed_ok = net
@@ -161,12 +219,8 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
                 .any(|i| i.role == role && i.sha256 == f.sha256)
         });
     if !c.push(
-        "inputs parsed are the certified ones".to_string(),
-        (!parsed_ok).then(|| {
-            "the network file names a signals file, or was read with bytes, other than the \
-             certificate's inputs"
-                .to_string()
-        }),
+        PARSED_CLAIM.to_string(),
+        (!parsed_ok).then(|| PARSED_REFUSAL.to_string()),
     ) {
         return Ok(report(c));
     }

@@ -6,5 +6,5 @@ pub mod checker;
 pub mod format;
 pub mod writer;
 
-pub use checker::{check_certificate, CheckReport, ClaimResult};
+pub use checker::{check_certificate, check_certificate_with, CheckReport, ClaimResult};
 pub use format::{Certificate, SCHEMA};

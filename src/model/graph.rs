@@ -70,7 +70,10 @@ impl Graph {
         let mut seen = vec![false; self.m()];
         for &e in tree {
             if seen[e] {
-                return Err(format!("edge {} is listed twice", self.edges[e].name));
+                return Err(format!(
+                    "edge {} is listed twice",
+                    super::error::excerpt(&self.edges[e].name)
+                ));
             }
             seen[e] = true;
         }
@@ -88,7 +91,7 @@ impl Graph {
             if !uf.union(head, tail) {
                 return Err(format!(
                     "edge {} closes a cycle with the edges before it",
-                    self.edges[e].name
+                    super::error::excerpt(&self.edges[e].name)
                 ));
             }
         }

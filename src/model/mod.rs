@@ -7,12 +7,16 @@ pub mod error;
 pub mod fixture;
 pub mod graph;
 pub mod network;
+pub mod read;
 pub mod signals;
 pub mod tree;
 
 pub use decimal::{parse_decimal, Decimal};
-pub use error::{InputError, Location};
+pub use error::{excerpt, list_excerpt, InputError, Location};
 pub use graph::{Edge, Graph};
-pub use network::{load_network, CertifySection, InputFile, Network};
+pub use network::{
+    load_network, load_network_from, load_network_limited, CertifySection, InputFile, Network,
+};
+pub use read::{read_input, Confinement, InputPolicy, InputRole, DEFAULT_MAX_INPUT_BYTES};
 pub use signals::{Hold, Signals};
 pub use tree::TreeCoords;

@@ -1,6 +1,5 @@
 //! The network file (`network.toml`, DESIGN.md §5) and its loading.
 
-use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -10,7 +9,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::decimal::{parse_toml_number, DecimalError};
-use super::signals::{is_negative, load_signals, relative_band, sha256_hex};
+use super::error::{excerpt, list_excerpt};
+use super::read::{read_input, InputRole, DEFAULT_MAX_INPUT_BYTES};
+use super::signals::{is_negative, parse_samples, relative_band, sha256_hex};
 use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
 /// The optional `[certify]` section.
@@ -60,9 +61,26 @@ pub const MAX_NODES: i64 = 1_000_000;
 /// `signals.hold` may be omitted: it then means `"zoh"`, the only hold model there is, so
 /// this is not a guess. Every other refusal is an [`InputError`] naming the file and the line
 /// or field; this function never panics on bad input.
+///
+/// Files are read with [`read_input`] (regular files only) under the default size cap
+/// [`DEFAULT_MAX_INPUT_BYTES`].
 pub fn load_network(path: &Path) -> Result<Network, InputError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| InputError::file(path, format!("cannot read the network file: {e}")))?;
+    load_network_limited(path, DEFAULT_MAX_INPUT_BYTES)
+}
+
+/// [`load_network`] with a size cap of `max_bytes` on each file (`--max-input-bytes`).
+pub fn load_network_limited(path: &Path, max_bytes: u64) -> Result<Network, InputError> {
+    load_network_from(path, &mut |p, role| read_input(p, role.noun(), max_bytes))
+}
+
+/// [`load_network`] with the files' bytes from `read` (called with the network file's path,
+/// then with the signals file's path resolved against the network file's folder). A refusal
+/// by `read` is returned as it is, and nothing read is parsed after it.
+pub fn load_network_from(
+    path: &Path,
+    read: &mut dyn FnMut(&Path, InputRole) -> Result<Vec<u8>, InputError>,
+) -> Result<Network, InputError> {
+    let bytes = read(path, InputRole::Network)?;
     let net_sha = sha256_hex(&bytes);
     let text = std::str::from_utf8(&bytes).map_err(|e| {
         let line = bytes[..e.valid_up_to()]
@@ -101,7 +119,7 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
                 h.span(),
                 format!(
                     "unknown hold `{}`; the only hold model is \"zoh\"",
-                    h.get_ref()
+                    excerpt(h.get_ref())
                 ),
             ))
         }
@@ -130,7 +148,10 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
     let folder = path.parent().unwrap_or(Path::new(""));
     let resolved = folder.join(&written);
     let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
-    let (samples, sig_sha) = load_signals(&resolved, &edge_names)?;
+    let sig_bytes = read(&resolved, InputRole::Signals)?;
+    let samples = parse_samples(&resolved, &sig_bytes, &edge_names)?;
+    let sig_sha = sha256_hex(&sig_bytes);
+    drop(sig_bytes);
     let file_name = resolved.display().to_string();
 
     if let (Some(u), true) = (&sig.uncertainty, samples.banded) {
@@ -151,7 +172,7 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
             end_raw.span(),
             format!(
                 "end = {} must be after the last sample t = {} ({file_name} line {last_line})",
-                src.slice(end_raw.span()),
+                excerpt(src.slice(end_raw.span())),
                 last.nearest
             ),
         ));
@@ -257,13 +278,9 @@ fn tree_indices(
                     field,
                     lines.get(k).copied().or(line),
                     format!(
-                        "unknown edge `{name}` in the tree; the edges are {}",
-                        graph
-                            .edges
-                            .iter()
-                            .map(|e| e.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
+                        "unknown edge `{}` in the tree; the edges are {}",
+                        excerpt(name),
+                        list_excerpt(graph.edges.iter().map(|e| e.name.as_str()))
                     ),
                 ))
             }
@@ -375,8 +392,8 @@ fn check_gain_at(
 pub fn parse_override(text: &str, flag: &str) -> Result<Decimal, InputError> {
     parse_decimal(text).map_err(|e| {
         let msg = match e {
-            DecimalError::NotANumber => format!("`{text}` is not a decimal number"),
-            DecimalError::NotFinite => format!("`{text}` is not a finite number"),
+            DecimalError::NotANumber => format!("`{}` is not a decimal number", excerpt(text)),
+            DecimalError::NotFinite => format!("`{}` is not a finite number", excerpt(text)),
         };
         InputError::field(COMMAND_LINE, flag, None, msg)
     })
@@ -587,14 +604,22 @@ impl<'a> Source<'a> {
                 return Err(self.field_at(
                     field,
                     v.span(),
-                    format!("expected a number, found {} `{raw}`", other.type_str()),
+                    format!(
+                        "expected a number, found {} `{}`",
+                        other.type_str(),
+                        excerpt(raw)
+                    ),
                 ))
             }
         };
         parsed.map_err(|e| {
             let msg = match e {
-                DecimalError::NotFinite => format!("expected a finite number, found `{raw}`"),
-                DecimalError::NotANumber => format!("expected a decimal number, found `{raw}`"),
+                DecimalError::NotFinite => {
+                    format!("expected a finite number, found `{}`", excerpt(raw))
+                }
+                DecimalError::NotANumber => {
+                    format!("expected a decimal number, found `{}`", excerpt(raw))
+                }
             };
             self.field_at(field, v.span(), msg)
         })
@@ -635,7 +660,7 @@ impl<'a> Source<'a> {
                             s.span(),
                             format!(
                                 "duplicate node name `{}` (first at line {})",
-                                s.get_ref(),
+                                excerpt(s.get_ref()),
                                 self.line_of(first.span())
                             ),
                         ));
@@ -662,8 +687,8 @@ impl<'a> Source<'a> {
                     s.span(),
                     format!(
                         "unknown node `{}`; the nodes are {}",
-                        s.get_ref(),
-                        names.join(", ")
+                        excerpt(s.get_ref()),
+                        list_excerpt(names.iter().map(String::as_str))
                     ),
                 )
             })
@@ -691,7 +716,8 @@ impl<'a> Source<'a> {
                     "edges",
                     span,
                     format!(
-                        "duplicate edge name `{name}` (first at line {})",
+                        "duplicate edge name `{}` (first at line {})",
+                        excerpt(&name),
                         name_lines[j]
                     ),
                 ));
@@ -703,8 +729,9 @@ impl<'a> Source<'a> {
                     "edges",
                     e.span(),
                     format!(
-                        "edge `{name}` is a self-loop on node `{}`; head and tail must differ",
-                        names[head]
+                        "edge `{}` is a self-loop on node `{}`; head and tail must differ",
+                        excerpt(&name),
+                        excerpt(&names[head])
                     ),
                 ));
             }
@@ -717,25 +744,26 @@ impl<'a> Source<'a> {
         };
         let comps = graph.components();
         if comps.len() > 1 {
-            let sets: Vec<String> = comps
-                .iter()
-                .map(|c| {
-                    let mut s = String::from("{");
-                    for (i, &v) in c.iter().enumerate() {
-                        let _ = write!(s, "{}{}", if i > 0 { ", " } else { "" }, graph.nodes[v]);
-                    }
-                    s.push('}');
-                    s
-                })
-                .collect();
-            let (last, init) = sets.split_last().expect("two or more");
+            // A few components, each by its first few nodes: the message stays short.
+            const SHOWN: usize = 4;
+            let set = |c: &Vec<usize>| {
+                format!(
+                    "{{{}}}",
+                    list_excerpt(c.iter().map(|&v| graph.nodes[v].as_str()))
+                )
+            };
+            let what = if comps.len() <= SHOWN {
+                let sets: Vec<String> = comps.iter().map(set).collect();
+                let (last, init) = sets.split_last().expect("two or more");
+                format!("components {} and {last}", init.join(", "))
+            } else {
+                let sets: Vec<String> = comps[..SHOWN].iter().map(set).collect();
+                format!("{} components: {}, …", comps.len(), sets.join(", "))
+            };
             return Err(self.field_at(
                 "edges",
                 edges_raw.span(),
-                format!(
-                    "graph is not connected: components {} and {last}",
-                    init.join(", ")
-                ),
+                format!("graph is not connected: {what}"),
             ));
         }
         Ok(graph)

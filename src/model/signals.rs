@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use inari::Interval;
 
 use super::decimal::DecimalError;
+use super::error::{excerpt, list_excerpt};
 use super::{parse_decimal, Decimal, InputError};
 
 /// How a sample is extended to the next sample time.
@@ -62,15 +63,6 @@ pub struct Samples {
     pub banded: bool,
     /// 1-based line of each sample row (for messages about `times[i]`).
     pub lines: Vec<usize>,
-}
-
-/// Reads the signals CSV at `file` exactly once and parses it (see [`parse_samples`]).
-/// Returns the samples and the lower-case hex SHA-256 of the bytes read.
-pub fn load_signals(file: &Path, edges: &[String]) -> Result<(Samples, String), InputError> {
-    let bytes = std::fs::read(file)
-        .map_err(|e| InputError::file(file, format!("cannot read the signals file: {e}")))?;
-    let samples = parse_samples(file, &bytes, edges)?;
-    Ok((samples, sha256_hex(&bytes)))
 }
 
 /// Lower-case hex SHA-256 of `bytes`.
@@ -164,11 +156,16 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
                     file,
                     line,
                     None,
-                    format!("column `{}` is not valid UTF-8", names[k]),
+                    format!("column `{}` is not valid UTF-8", excerpt(&names[k])),
                 )
             })?;
             parse_cell(text, k == 0).map_err(|msg| {
-                InputError::line(file, line, None, format!("column `{}`: {msg}", names[k]))
+                InputError::line(
+                    file,
+                    line,
+                    None,
+                    format!("column `{}`: {msg}", excerpt(&names[k])),
+                )
             })
         };
         let t = cell(0)?;
@@ -207,9 +204,9 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
                             None,
                             format!(
                                 "column `{}` = {} is above column `{}` = {}; need lo ≤ hi",
-                                names[klo],
+                                excerpt(&names[klo]),
                                 cell_text(&rec, klo),
-                                names[khi],
+                                excerpt(&names[khi]),
                                 cell_text(&rec, khi)
                             ),
                         ));
@@ -284,27 +281,38 @@ fn parse_cell(text: &str, time: bool) -> Result<Decimal, String> {
             if text.is_empty() {
                 format!("empty cell; expected a {what} (a decimal number)")
             } else {
-                format!("`{text}` is not a number; expected a {what} (a decimal number)")
+                format!(
+                    "`{}` is not a number; expected a {what} (a decimal number)",
+                    excerpt(text)
+                )
             }
         }
         DecimalError::NotFinite => {
-            format!("`{text}` overflows binary64: the {what} must be finite")
+            format!(
+                "`{}` overflows binary64: the {what} must be finite",
+                excerpt(text)
+            )
         }
     })?;
     if !time && is_negative(&d) {
-        return Err(format!("weight `{text}` is negative; weights must be ≥ 0"));
+        return Err(format!(
+            "weight `{}` is negative; weights must be ≥ 0",
+            excerpt(text)
+        ));
     }
     if d.nearest.abs() > MAX_MAGNITUDE {
         return Err(format!(
-            "`{text}` is too large: {what}s must be at most 1e100 in magnitude (rescale the \
-             signals or the gain), so that integrals and transition matrices stay finite"
+            "`{}` is too large: {what}s must be at most 1e100 in magnitude (rescale the \
+             signals or the gain), so that integrals and transition matrices stay finite",
+            excerpt(text)
         ));
     }
     Ok(d)
 }
 
+/// Cell `k` of `rec` as an excerpt for a message.
 fn cell_text(rec: &csv::ByteRecord, k: usize) -> String {
-    String::from_utf8_lossy(rec.get(k).unwrap_or_default()).into_owned()
+    excerpt(&String::from_utf8_lossy(rec.get(k).unwrap_or_default()))
 }
 
 /// 1-based line numbers of CSV records. The reader's own position of a record that follows
@@ -356,13 +364,16 @@ impl Layout {
         if names.first().map(String::as_str) != Some("t") {
             return Err(format!(
                 "the first column must be `t`, found `{}`; expected a header `t,<edge names>`",
-                names.first().map(String::as_str).unwrap_or("")
+                excerpt(names.first().map(String::as_str).unwrap_or(""))
             ));
         }
         let cols = &names[1..];
         for (k, c) in cols.iter().enumerate() {
             if c == "t" || cols[..k].contains(c) {
-                return Err(format!("column `{c}` appears more than once in the header"));
+                return Err(format!(
+                    "column `{}` appears more than once in the header",
+                    excerpt(c)
+                ));
             }
         }
         let index = |name: &str| cols.iter().position(|c| c == name).map(|k| k + 1);
@@ -392,10 +403,13 @@ impl Layout {
         if !missing.is_empty() || !unexpected.is_empty() {
             let mut parts = Vec::new();
             if !missing.is_empty() {
-                parts.push(format!("missing {}", missing.join(", ")));
+                parts.push(format!("missing {}", list_excerpt(missing.iter().copied())));
             }
             if !unexpected.is_empty() {
-                parts.push(format!("unexpected {}", unexpected.join(", ")));
+                parts.push(format!(
+                    "unexpected {}",
+                    list_excerpt(unexpected.iter().copied())
+                ));
             }
             let want = if plain {
                 "`t` and one column per edge"

@@ -1,0 +1,273 @@
+//! Reading input files, which are untrusted: a network file, a signals CSV, a certificate, and
+//! the files a certificate names.
+//!
+//! Every read goes through [`read_input`]: the path must be a regular file (a device, FIFO,
+//! socket or directory is refused without blocking on it), no larger than a stated cap, and
+//! the read itself stops one byte past the cap, so a file that grows while it is read is
+//! refused too. [`Confinement`] is the rule for the paths inside a certificate: resolved
+//! (symbolic links included) they must lie inside the allowed folders.
+
+use std::io::Read as _;
+use std::path::{Component, Path, PathBuf};
+
+use super::error::excerpt;
+use super::InputError;
+
+/// The default cap on the size of one input file: 1 GiB, above the largest supported instance
+/// (a 400 MB signals CSV). Raised with `--max-input-bytes`.
+pub const DEFAULT_MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// Which input a file is, for the messages (`cannot read the network file: …`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputRole {
+    /// `network.toml`.
+    Network,
+    /// The signals CSV named by the network file.
+    Signals,
+}
+
+impl InputRole {
+    /// The role as a certificate writes it (`network`, `signals`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            InputRole::Network => "network",
+            InputRole::Signals => "signals",
+        }
+    }
+
+    /// The noun used in messages.
+    pub fn noun(self) -> &'static str {
+        match self {
+            InputRole::Network => "the network file",
+            InputRole::Signals => "the signals file",
+        }
+    }
+}
+
+/// Reads the regular file at `path`, at most `cap` bytes; `what` names it in messages
+/// (`cannot read {what}: …`, e.g. "the network file", "certificate", "input").
+///
+/// Refused, as an [`InputError`] on `path` (exit 2): anything but a regular file (checked on
+/// the path, then again on the opened handle, which is opened non-blocking so that a FIFO
+/// without a writer cannot stall it), a file whose length exceeds `cap`, and a file that
+/// grows past `cap` while it is read. Never reads more than `cap + 1` bytes.
+pub fn read_input(path: &Path, what: &str, cap: u64) -> Result<Vec<u8>, InputError> {
+    let fail = |msg: String| InputError::file(path, format!("cannot read {what}: {msg}"));
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    check_regular(&meta, cap).map_err(fail)?;
+    let mut file = open_nonblocking(path).map_err(|e| fail(e.to_string()))?;
+    // The path may have been replaced between the two looks: the handle is what is read.
+    let meta = file.metadata().map_err(|e| fail(e.to_string()))?;
+    check_regular(&meta, cap).map_err(fail)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    (&mut file)
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(e.to_string()))?;
+    if bytes.len() as u64 > cap {
+        return Err(fail(format!(
+            "it grew beyond the input limit of {cap} bytes while it was read (raise the limit \
+             with --max-input-bytes)"
+        )));
+    }
+    Ok(bytes)
+}
+
+/// A regular file of at most `cap` bytes, or why not.
+fn check_regular(meta: &std::fs::Metadata, cap: u64) -> Result<(), String> {
+    let kind = file_kind(&meta.file_type());
+    if kind != "regular file" {
+        return Err(format!(
+            "it is a {kind}, not a regular file; pecert reads inputs from regular files only"
+        ));
+    }
+    if meta.len() > cap {
+        return Err(format!(
+            "it is {} bytes, above the input limit of {cap} bytes (raise the limit with \
+             --max-input-bytes)",
+            meta.len()
+        ));
+    }
+    Ok(())
+}
+
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "FIFO (named pipe)";
+        }
+        if t.is_char_device() {
+            return "character device";
+        }
+        if t.is_block_device() {
+            return "block device";
+        }
+        if t.is_socket() {
+            return "socket";
+        }
+    }
+    if t.is_dir() {
+        "directory"
+    } else if t.is_file() {
+        "regular file"
+    } else {
+        "special file"
+    }
+}
+
+#[cfg(unix)]
+fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    // O_NONBLOCK: opening a FIFO does not wait for a writer (the handle is then refused);
+    // it has no effect on reading a regular file. O_NOCTTY: a terminal never becomes ours.
+    std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY)
+        .open(path)
+}
+
+#[cfg(not(unix))]
+fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::File::open(path)
+}
+
+/// Where the input files named by a certificate may be: inside one of a list of folders
+/// (by default the working directory's tree, where CI runs `check`). Paths are compared
+/// after resolving `..` and symbolic links, so neither can leave the folders.
+#[derive(Clone, Debug)]
+pub struct Confinement {
+    /// Canonical folders.
+    roots: Vec<PathBuf>,
+    /// The working directory, to make relative paths absolute.
+    cwd: PathBuf,
+}
+
+impl Confinement {
+    /// The working directory's tree and every folder of `allowed` (relative ones taken from
+    /// the working directory). A folder that cannot be resolved, or is not a directory, is an
+    /// error on `--allow-inputs`.
+    pub fn new(allowed: &[PathBuf]) -> Result<Confinement, InputError> {
+        let flag = |dir: &Path, msg: String| {
+            InputError::field(
+                super::network::COMMAND_LINE,
+                "--allow-inputs",
+                None,
+                format!("{}: {msg}", dir.display()),
+            )
+        };
+        let cwd = std::env::current_dir().map_err(|e| {
+            InputError::file(".", format!("cannot resolve the working directory: {e}"))
+        })?;
+        let cwd = cwd.canonicalize().unwrap_or(cwd);
+        let mut roots = vec![cwd.clone()];
+        for dir in allowed {
+            let canon = cwd
+                .join(dir)
+                .canonicalize()
+                .map_err(|e| flag(dir, format!("cannot resolve the folder: {e}")))?;
+            if !canon.is_dir() {
+                return Err(flag(dir, "not a directory".to_string()));
+            }
+            roots.push(canon);
+        }
+        Ok(Confinement { roots, cwd })
+    }
+
+    /// The folders inputs may be in (canonical).
+    pub fn roots(&self) -> &[PathBuf] {
+        &self.roots
+    }
+
+    /// Admits `path` (the certificate's folder joined with what it wrote, `written`) if it
+    /// resolves inside one of the folders; otherwise an error on `path` naming the rule.
+    /// Touches only the file system's names (no file is opened).
+    pub fn admit(&self, path: &Path, written: &str) -> Result<(), InputError> {
+        let absolute = self.cwd.join(path);
+        let outside = |how: String| {
+            let roots: Vec<String> = self.roots.iter().map(|r| r.display().to_string()).collect();
+            InputError::file(
+                path,
+                format!(
+                    "input path `{}` {how}, outside the folders a certificate may name ({}); \
+                     run `pecert check` from a folder that contains the inputs, or allow \
+                     their folder with --allow-inputs DIR",
+                    excerpt(written),
+                    roots.join(", ")
+                ),
+            )
+        };
+        let inside = |p: &Path| self.roots.iter().any(|r| p.starts_with(r));
+        match absolute.canonicalize() {
+            Ok(real) if inside(&real) => Ok(()),
+            Ok(real) => {
+                let lexical = normalize(&absolute);
+                if inside(&lexical) {
+                    Err(outside(format!(
+                        "resolves through a symbolic link to {}",
+                        real.display()
+                    )))
+                } else {
+                    Err(outside(format!("resolves to {}", lexical.display())))
+                }
+            }
+            Err(e) => {
+                // Whether a file outside the folders exists is not for a certificate to learn.
+                let lexical = normalize(&absolute);
+                if inside(&lexical) {
+                    Err(InputError::file(path, format!("cannot read input: {e}")))
+                } else {
+                    Err(outside(format!("resolves to {}", lexical.display())))
+                }
+            }
+        }
+    }
+}
+
+/// `path` (absolute) with `.` dropped and `..` applied to the names before it, without
+/// consulting the file system.
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+/// How inputs are read: the size cap and, for the files a certificate names, the folders they
+/// must be in (`None`: anywhere, as for the paths a user gives on the command line).
+#[derive(Clone, Debug)]
+pub struct InputPolicy {
+    pub max_bytes: u64,
+    pub confinement: Option<Confinement>,
+}
+
+impl Default for InputPolicy {
+    fn default() -> Self {
+        InputPolicy {
+            max_bytes: DEFAULT_MAX_INPUT_BYTES,
+            confinement: None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalize_applies_parent_components() {
+        assert_eq!(
+            normalize(Path::new("/a/b/../c/./d/../../e")),
+            PathBuf::from("/a/e")
+        );
+        assert_eq!(normalize(Path::new("/a/../../..")), PathBuf::from("/"));
+    }
+}
