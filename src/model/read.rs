@@ -263,6 +263,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn reads_a_regular_file_up_to_the_cap() {
+        let path = std::env::temp_dir().join(format!("pecert-read-{}", std::process::id()));
+        std::fs::write(&path, b"0123456789").unwrap();
+        assert_eq!(read_input(&path, "input", 10).unwrap(), b"0123456789");
+        let e = read_input(&path, "input", 9).unwrap_err();
+        assert!(
+            e.message
+                .contains("cannot read input: it is 10 bytes, above the input limit of 9 bytes"),
+            "{e}"
+        );
+        std::fs::remove_file(&path).unwrap();
+    }
+
+    /// A file whose length says less than it holds (procfs reports 0 bytes) is read only to
+    /// one byte past the cap, then refused: the same path a file growing during the read takes.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_read_past_the_cap_is_cut_and_refused() {
+        let maps = Path::new("/proc/self/maps");
+        assert_eq!(std::fs::metadata(maps).unwrap().len(), 0);
+        let e = read_input(maps, "input", 16).unwrap_err();
+        assert!(
+            e.message
+                .contains("grew beyond the input limit of 16 bytes"),
+            "{e}"
+        );
+        assert!(read_input(maps, "input", 1 << 20).unwrap().len() > 16);
+    }
+
+    #[test]
     fn normalize_applies_parent_components() {
         assert_eq!(
             normalize(Path::new("/a/b/../c/./d/../../e")),
