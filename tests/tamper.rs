@@ -739,6 +739,7 @@ fn huge_witness_start_is_answered_promptly() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_pecert"))
         .arg("check")
         .arg(&path)
+        .current_dir(&root) // inputs are read only inside the working directory's tree
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("run pecert");
