@@ -153,11 +153,14 @@ pub fn check_certificate_with(
     // Inputs: unchanged bytes, then the model from them.
     let mut network_path = None;
     let mut inputs_ok = true;
+    // Every path is admitted before any file is read.
+    if let Some(confinement) = &policy.confinement {
+        for input in &cert.inputs {
+            confinement.admit(&base.join(&input.path), &input.path)?;
+        }
+    }
     for input in &cert.inputs {
         let p = base.join(&input.path);
-        if let Some(confinement) = &policy.confinement {
-            confinement.admit(&p, &input.path)?;
-        }
         let bytes = model::read_input(&p, "input", policy.max_bytes)?;
         let digest = hex(&Sha256::digest(&bytes));
         inputs_ok &= c.push(

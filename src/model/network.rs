@@ -10,7 +10,7 @@ use toml::Spanned;
 
 use super::decimal::{parse_toml_number, DecimalError};
 use super::error::{excerpt, list_excerpt};
-use super::read::{read_input, InputRole, DEFAULT_MAX_INPUT_BYTES};
+use super::read::{read_input, InputRole, ReadInput, DEFAULT_MAX_INPUT_BYTES};
 use super::signals::{is_negative, parse_samples, relative_band, sha256_hex};
 use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
@@ -76,10 +76,7 @@ pub fn load_network_limited(path: &Path, max_bytes: u64) -> Result<Network, Inpu
 /// [`load_network`] with the files' bytes from `read` (called with the network file's path,
 /// then with the signals file's path resolved against the network file's folder). A refusal
 /// by `read` is returned as it is, and nothing read is parsed after it.
-pub fn load_network_from(
-    path: &Path,
-    read: &mut dyn FnMut(&Path, InputRole) -> Result<Vec<u8>, InputError>,
-) -> Result<Network, InputError> {
+pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Network, InputError> {
     let bytes = read(path, InputRole::Network)?;
     let net_sha = sha256_hex(&bytes);
     let text = std::str::from_utf8(&bytes).map_err(|e| {

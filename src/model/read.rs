@@ -44,6 +44,10 @@ impl InputRole {
     }
 }
 
+/// A source of input bytes for [`super::load_network_from`]: given a path and its role,
+/// the file's bytes or a refusal.
+pub type ReadInput<'a> = dyn FnMut(&Path, InputRole) -> Result<Vec<u8>, InputError> + 'a;
+
 /// Reads the regular file at `path`, at most `cap` bytes; `what` names it in messages
 /// (`cannot read {what}: …`, e.g. "the network file", "certificate", "input").
 ///
@@ -182,7 +186,8 @@ impl Confinement {
 
     /// Admits `path` (the certificate's folder joined with what it wrote, `written`) if it
     /// resolves inside one of the folders; otherwise an error on `path` naming the rule.
-    /// Touches only the file system's names (no file is opened).
+    /// Touches only the file system's names (no file is opened). The rule is about what a
+    /// certificate says; a tree rewritten while `check` runs is not what it guards against.
     pub fn admit(&self, path: &Path, written: &str) -> Result<(), InputError> {
         let absolute = self.cwd.join(path);
         let outside = |how: String| {
