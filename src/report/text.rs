@@ -192,8 +192,9 @@ pub fn certify_text(c: &Certified) -> String {
             .collect();
         let _ = writeln!(
             o,
-            "\npaper_best  tree {} and window T = {} maximise the paper's formula \
-             (searched {} trees{} and {} windows)",
+            "\npaper_best  tree {} and window T = {}: the largest paper rate the search found \
+             (searched {} trees{} and {} windows, compared in floating point; the rate of this \
+             pair is proved)",
             tree.join(","),
             b.window.mid(),
             b.trees_searched,
