@@ -75,24 +75,65 @@ pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
 }
 
 /// Moves `est` by growing steps in `direction` until `proves` accepts it; for the lower
-/// bound on `μ₁` it ends at 0 (always true).
+/// bound on `μ₁` it ends at 0 (always true). When the accepted value lies far from the last
+/// refused one (a wide band: the estimate is the band's centre, the proof is on its edge, and
+/// the steps grow fourfold), the gap is closed by bisection ([`refine`]), so the result is
+/// (nearly) the best bound `proves` accepts. Close to the estimate (exact inputs) the first
+/// accepted step is returned unchanged.
 fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
     let mut delta = est.abs().max(1e-300) * 4.0 * f64::EPSILON;
+    let mut refused = est;
     for _ in 0..60 {
         let x = est + direction * delta;
         if !x.is_finite() {
             break;
         }
         if proves(x) {
-            return x;
+            return refine(x, refused, &proves);
         }
+        refused = x;
         delta *= 4.0;
     }
-    if direction < 0.0 {
-        0.0
-    } else {
-        f64::INFINITY
+    let end = if direction < 0.0 { 0.0 } else { f64::INFINITY };
+    if direction < 0.0 && refused > 0.0 {
+        // μ₁ ≥ 0 always holds: bisect between 0 and the last refused value.
+        return refine(end, refused, &proves);
     }
+    end
+}
+
+/// Relative gap between an accepted and a refused bound below which [`refine`] stops (and
+/// above which it starts).
+const REFINE_GAP: f64 = 1e-9;
+
+/// At most this many bisection steps (each one proof over every window start): from a gap of
+/// the size of the estimate down to `REFINE_GAP` takes about 30.
+const REFINE_STEPS: usize = 40;
+
+/// Bisection between an accepted bound `ok` and a refused one `bad` until their gap is below
+/// `REFINE_GAP` relative (or `REFINE_STEPS` proofs): returns the best accepted value found.
+/// Only values `proves` accepted are returned, so the result is proved whatever the shape of
+/// the accepted set; monotonicity only makes it nearly optimal.
+fn refine(mut ok: f64, mut bad: f64, proves: &impl Fn(f64) -> bool) -> f64 {
+    let gap = |ok: f64, bad: f64| (bad - ok).abs() > REFINE_GAP * bad.abs().max(ok.abs());
+    if !gap(ok, bad) {
+        return ok;
+    }
+    for _ in 0..REFINE_STEPS {
+        if !gap(ok, bad) {
+            break;
+        }
+        let mid = 0.5 * (ok + bad);
+        if mid == ok || mid == bad {
+            break;
+        }
+        if proves(mid) {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    ok
 }
 
 /// A float window start inside (or next to) the candidate interval `s` and provably in the

@@ -7,12 +7,13 @@ use inari::Interval;
 use nalgebra::DMatrix;
 
 use crate::model::Network;
+use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::rates::contraction_rate;
 use crate::rigor::rates::gramian_rate as gramian_rate_formula;
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_gramian, prove_sandwich, prove_step, tree_incidence,
-    window_transition, Grid,
+    euclidean_metric, on_disagreement, prove_gramian, prove_gramian_centred, prove_sandwich,
+    prove_step, prove_step_centred, tree_incidence, window_transition, Grid,
 };
 
 use super::chain::chain_outcome;
@@ -119,16 +120,35 @@ pub fn transition_rates(
     if phi.is_empty() {
         return TransitionRates::default();
     }
-    let gramian = gramian_rate(net, paper, &phi, w, grid.waits);
+    let mut gramian = gramian_rate(net, paper, &phi, w, grid.waits);
     let a: Vec<IMatrix> = phi.iter().map(on_disagreement).collect();
-    let contraction = euclidean_contraction(&a, w, grid.waits);
-    let (periodic, floquet) = match cum.period {
+    let mut contraction = euclidean_contraction(&a, w, grid.waits);
+    let (mut periodic, mut floquet) = match cum.period {
         Some(tau) => (
             periodic_rate(&a[0], tau, PERIODIC_ETA),
             Some(floquet_estimate(&a[0], tau)),
         ),
         None => (None, None),
     };
+    // A band: the centred form keeps the contraction that entrywise enclosures lose; the
+    // better of the two proofs is claimed (the checker tries both).
+    if has_band(cum) {
+        let ct: Vec<CentredTransition> = grid
+            .starts
+            .iter()
+            .map(|&g| centred_window_transition(&net.graph, cum, net.gain.enclosure, g, w))
+            .collect();
+        let g = gramian_rate_centred(net, paper, &ct, w, grid.waits);
+        gramian = better(gramian, g, |r| r.rate.inf());
+        let c = euclidean_contraction_centred(&ct, w, grid.waits);
+        contraction = better(contraction, c, |r| r.rate.inf());
+        if let Some(tau) = cum.period {
+            let p = periodic_rate_centred(&ct[0], tau, PERIODIC_ETA);
+            periodic = better(periodic, p, |r| r.rate.inf());
+            // The centre's monodromy estimates the Floquet rate of the centre signal.
+            floquet = Some(floquet_estimate(&on_disagreement(&ct[0].centre), tau));
+        }
+    }
     let outcome = chain_outcome(net, cum);
     // The chain's renormalised product estimates the Floquet rate where the float monodromy
     // cannot (its smallest directions drown in rounding at high gain).
@@ -251,7 +271,25 @@ pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
 /// on `1⊥`, with `ρ′ = ρ(A)^{1−η}` so the rate is within a fraction `η` of the Floquet rate;
 /// `AᵀPA ⪯ ρ²P` and `c₁G₀ ⪯ P ⪯ c₂G₀` are then proved.
 pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<ContractionRate> {
+    let (p, pi, c1, c2) = stein_metric(&a.mid(), eta)?;
     let am = a.mid();
+    let est = generalized_max(&(am.transpose() * &p * &am), &p).sqrt();
+    let rho = prove_rho(est, |rho| prove_step(a, &pi, rho))?;
+    let (rate, constant) = contraction_rate(rho, c1, c2, period, 2);
+    Some(ContractionRate {
+        rho,
+        metric: Some(p),
+        c1,
+        c2,
+        window: period,
+        rate,
+        constant,
+    })
+}
+
+/// The Stein metric of [`periodic_rate`] for the float monodromy `am` on `1⊥`, normalised to
+/// `c₁ ≈ 1`, with its sandwich `c₁G₀ ≺ P ≺ c₂G₀` proved.
+fn stein_metric(am: &DMatrix<f64>, eta: f64) -> Option<(DMatrix<f64>, IMatrix, f64, f64)> {
     let n1 = am.nrows();
     let spectral = am
         .complex_eigenvalues()
@@ -277,8 +315,22 @@ pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<Contract
     if !prove_sandwich(&pi, &g0, c1, c2) {
         return None;
     }
-    let est = generalized_max(&(am.transpose() * &p * &am), &p).sqrt();
-    let rho = prove_rho(est, |rho| prove_step(a, &pi, rho))?;
+    Some((p, pi, c1, c2))
+}
+
+/// [`periodic_rate`] for a band, from the centred form of the monodromy
+/// ([`crate::rigor::band`]): the metric of the centre, `ρ` proved for every signal of the band
+/// by [`prove_step_centred`].
+pub fn periodic_rate_centred(
+    ct: &CentredTransition,
+    period: Interval,
+    eta: f64,
+) -> Option<ContractionRate> {
+    let a = on_disagreement(&ct.centre);
+    let am = a.mid();
+    let (p, pi, c1, c2) = stein_metric(&am, eta)?;
+    let est = generalized_max(&(am.transpose() * &p * &am), &p).sqrt() + (c2 / c1).sqrt() * ct.eps;
+    let rho = prove_rho(est, |rho| prove_step_centred(&a, ct.eps, &pi, rho, c1, c2))?;
     let (rate, constant) = contraction_rate(rho, c1, c2, period, 2);
     Some(ContractionRate {
         rho,
@@ -289,6 +341,102 @@ pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<Contract
         rate,
         constant,
     })
+}
+
+/// [`euclidean_contraction`] for a band, from the centred forms of the grid transitions.
+pub fn euclidean_contraction_centred(
+    ct: &[CentredTransition],
+    window: Interval,
+    waits: u32,
+) -> Option<ContractionRate> {
+    let n = ct.first()?.centre.rows();
+    let g0 = euclidean_metric(n);
+    let g0f = g0.mid();
+    let a: Vec<IMatrix> = ct.iter().map(|c| on_disagreement(&c.centre)).collect();
+    let est = a
+        .iter()
+        .zip(ct)
+        .map(|(aj, c)| {
+            generalized_max(&(aj.mid().transpose() * &g0f * aj.mid()), &g0f).sqrt() + c.eps
+        })
+        .fold(0.0, f64::max);
+    let rho = prove_rho(est, |rho| {
+        a.iter()
+            .zip(ct)
+            .all(|(aj, c)| prove_step_centred(aj, c.eps, &g0, rho, 1.0, 1.0))
+    })?;
+    let (rate, constant) = contraction_rate(rho, 1.0, 1.0, window, waits);
+    Some(ContractionRate {
+        rho,
+        metric: None,
+        c1: 1.0,
+        c2: 1.0,
+        window,
+        rate,
+        constant,
+    })
+}
+
+/// [`gramian_rate`] for a band, from the centred forms of the grid transitions
+/// ([`prove_gramian_centred`]).
+pub fn gramian_rate_centred(
+    net: &Network,
+    paper: &PaperAnalysis,
+    ct: &[CentredTransition],
+    window: Interval,
+    waits: u32,
+) -> Option<GramianRate> {
+    let coords = &paper.coords;
+    let dt = tree_incidence(&net.graph, coords).mid();
+    let p = coords.p();
+    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
+    let le2 = &le * &le;
+    let est = ct
+        .iter()
+        .map(|c| {
+            let b = c.centre.mid() * &dt;
+            let e = c.eps;
+            generalized_min(
+                &(&le * (1.0 - e - e * e) - b.transpose() * &b * (1.0 + e)),
+                &le2,
+            )
+        })
+        .fold(f64::INFINITY, f64::min);
+    if !(est > 0.0) {
+        return None;
+    }
+    let mut delta = 1e-12;
+    let gamma = loop {
+        let g = est * (1.0 - delta);
+        if g > 0.0
+            && ct
+                .iter()
+                .all(|c| prove_gramian_centred(&net.graph, coords, &c.centre, c.eps, g))
+        {
+            break g;
+        }
+        delta *= 4.0;
+        if delta >= 1.0 {
+            return None;
+        }
+    };
+    let (q, rate, constant) =
+        gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window, waits);
+    (!rate.is_empty()).then_some(GramianRate {
+        gamma,
+        q,
+        window,
+        rate,
+        constant,
+    })
+}
+
+/// The better (larger proved lower end of the rate) of two proved results.
+fn better<T>(a: Option<T>, b: Option<T>, rate: impl Fn(&T) -> f64) -> Option<T> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if rate(&b) > rate(&a) { b } else { a }),
+        (a, b) => a.or(b),
+    }
 }
 
 /// Smallest proved `ρ` among `est·(1 + 4^j·10⁻¹²)`; `None` when even `ρ ≥ 1` fails.

@@ -11,6 +11,7 @@ use inari::Interval;
 use sha2::{Digest, Sha256};
 
 use crate::model::{self, InputError, Network, TreeCoords};
+use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
 use crate::rigor::matrix::IMatrix;
@@ -21,8 +22,8 @@ use crate::rigor::pe::{
 use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_gramian, prove_sandwich, prove_step,
-    window_transition, Grid,
+    euclidean_metric, on_disagreement, prove_gramian, prove_gramian_centred, prove_sandwich,
+    prove_step, prove_step_centred, window_transition, Grid,
 };
 use crate::rigor::window::CumulativeIntegrals;
 
@@ -267,11 +268,19 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
             .iter()
             .map(|&g| window_transition(&net.graph, &cum, gain, g, w))
             .collect();
+        // A band: also the centred form (rigor::band), tried where the entrywise proof fails.
+        let centred: Option<Vec<CentredTransition>> = has_band(&cum).then(|| {
+            grid.starts
+                .iter()
+                .map(|&g| centred_window_transition(&net.graph, &cum, gain, g, w))
+                .collect()
+        });
+        let centred = centred.as_deref();
         if let Some(claim) = &cert.rates.gramian {
             let refusal = if !lambda_ok {
                 Some("depends on a refused lambda claim".to_string())
             } else {
-                gramian_refusal(claim, &net, &coords, &phi, l, w, grid.waits)
+                gramian_refusal(claim, &net, &coords, &phi, centred, l, w, grid.waits)
             };
             push_rate(&mut c, "rates.gramian", claim, refusal);
         }
@@ -287,8 +296,16 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
                 push_rate(&mut c, name, claim, refusal);
                 continue;
             }
-            let refusal =
-                contraction_refusal(name, claim, &a, &g0, w, grid.waits, net.signals.periodic);
+            let refusal = contraction_refusal(
+                name,
+                claim,
+                &a,
+                centred,
+                &g0,
+                w,
+                grid.waits,
+                net.signals.periodic,
+            );
             push_rate(&mut c, name, claim, refusal);
         }
     }
@@ -297,11 +314,13 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
 
 /// Re-proves the exact-gramian claim: `γ` for every grid window, then `q = λ_min(Λ)γ`,
 /// `r = ln(1/(1−q))/(2T)`, `C = √(λ_max/λ_min)/(1 − q)` from the proved `λ` enclosures.
+#[allow(clippy::too_many_arguments)]
 fn gramian_refusal(
     claim: &RateClaim,
     net: &Network,
     coords: &TreeCoords,
     phi: &[IMatrix],
+    centred: Option<&[CentredTransition]>,
     l: &super::format::LambdaClaims,
     window: Interval,
     waits: u32,
@@ -319,10 +338,13 @@ fn gramian_refusal(
     if !(w.gamma > 0.0 && w.gamma.is_finite()) {
         return Some("witness needs γ > 0".into());
     }
-    if let Some(j) = phi
-        .iter()
-        .position(|f| !prove_gramian(&net.graph, coords, f, w.gamma))
-    {
+    let holds = |j: usize| {
+        prove_gramian(&net.graph, coords, &phi[j], w.gamma)
+            || centred.is_some_and(|ct| {
+                prove_gramian_centred(&net.graph, coords, &ct[j].centre, ct[j].eps, w.gamma)
+            })
+    };
+    if let Some(j) = (0..phi.len()).find(|&j| !holds(j)) {
         return Some(format!(
             "L_e − (ΦD_T)ᵀ(ΦD_T) − γL_e² is not provably positive definite for grid window {j}"
         ));
@@ -339,10 +361,12 @@ fn gramian_refusal(
 
 /// Re-proves a contraction claim from its witness: `AᵀPA ≺ ρ²P` for every grid window,
 /// `c₁G₀ ≺ P ≺ c₂G₀`, then `r = −ln ρ/T`, `C = √(c₂/c₁)/ρ²`.
+#[allow(clippy::too_many_arguments)]
 fn contraction_refusal(
     name: &str,
     claim: &RateClaim,
     a: &[IMatrix],
+    centred: Option<&[CentredTransition]>,
     g0: &IMatrix,
     window: Interval,
     waits: u32,
@@ -364,6 +388,8 @@ fn contraction_refusal(
     if !(w.rho > 0.0 && w.rho < 1.0 && w.c1 > 0.0 && w.c2 >= w.c1) {
         return Some("witness needs 0 < ρ < 1 and 0 < c₁ ≤ c₂".into());
     }
+    // (c₁, c₂) for the centred proof: the proved sandwich, or exactly 1 for P = G₀.
+    let (mut k1, mut k2) = (1.0, 1.0);
     let p = match &w.metric {
         None => {
             if w.c1 > 1.0 || w.c2 < 1.0 {
@@ -376,20 +402,52 @@ fn contraction_refusal(
             if rows.len() != n || rows.iter().any(|r| r.len() != n) {
                 return Some(format!("metric P must be {n}×{n}"));
             }
+            if let Some(reason) = asymmetric_metric(rows) {
+                return Some(reason);
+            }
             let p = IMatrix::from_fn(n, n, |i, j| point(rows[i][j]));
             if !prove_sandwich(&p, g0, w.c1, w.c2) {
                 return Some("c₁G₀ ≺ P ≺ c₂G₀ is not proved".into());
             }
+            (k1, k2) = (w.c1, w.c2);
             p
         }
     };
-    if let Some(j) = a.iter().position(|aj| !prove_step(aj, &p, w.rho)) {
+    let holds = |j: usize| {
+        prove_step(&a[j], &p, w.rho)
+            || centred.is_some_and(|ct| {
+                let ac = on_disagreement(&ct[j].centre);
+                prove_step_centred(&ac, ct[j].eps, &p, w.rho, k1, k2)
+            })
+    };
+    if let Some(j) = (0..a.len()).find(|&j| !holds(j)) {
         return Some(format!(
             "ρ²P − AᵀPA is not provably positive definite for grid window {j}"
         ));
     }
     let (rate, constant) = contraction_rate(w.rho, w.c1, w.c2, window, waits);
     rate_refusal(claim, rate, constant)
+}
+
+/// Why a float metric `P` of a contraction witness cannot be used, if it cannot: every entry
+/// must be finite and `P` exactly symmetric (`p_ab = p_ba` as floats). The proofs take `P` as a
+/// point matrix and interval Cholesky intersects each entry with its mirror, which is only
+/// valid for symmetric members; a proposer writes exactly symmetric floats (as the chain
+/// witness must), so a non-symmetric `P` is refused rather than silently symmetrised.
+fn asymmetric_metric(rows: &[Vec<f64>]) -> Option<String> {
+    if rows.iter().flatten().any(|x| !x.is_finite()) {
+        return Some("metric P has a non-finite entry".into());
+    }
+    for a in 0..rows.len() {
+        for b in 0..a {
+            if rows[a][b] != rows[b][a] {
+                return Some(format!(
+                    "metric P is not symmetric (entries ({a}, {b}) and ({b}, {a}))"
+                ));
+            }
+        }
+    }
+    None
 }
 
 /// Proves the four `λ(Λ)` claims for the tree; claim names start with `prefix`.

@@ -4,6 +4,7 @@
 //! test vector); every returned bound is the result of interval arithmetic (inari) and holds
 //! for every real matrix or signal inside the given enclosures.
 
+pub mod band;
 pub mod chain;
 pub mod cholesky;
 pub mod eigen;

@@ -169,3 +169,55 @@ pub fn prove_gramian(graph: &Graph, coords: &TreeCoords, phi: &IMatrix, gamma: f
         .sub(&le.mul(&le).scale(point(gamma)));
     prove_positive_definite(&m).is_ok()
 }
+
+/// The exact-gramian inequality for a band, from the centred form `Φ(c) ∈ phi_c`,
+/// `‖Φ(w) − Φ(c)‖₂ ≤ ε` ([`super::band`]): proves `‖δ₀‖² − ‖Φ(w)δ₀‖² ≥ γ‖x_T₀‖²` for every
+/// signal `w` of the band by interval Cholesky of
+///
+/// `(1 − ε − ε²) L_e − (1 + ε)(Φ_c D_T)ᵀ(Φ_c D_T) − γ L_e² ≻ 0`.
+///
+/// Why: `‖Φ(w)δ‖ ≤ ‖Φ(c)δ‖ + ε‖δ‖`, and `(x + y)² ≤ (1 + ε)x² + (1 + 1/ε)y²`, so
+/// `‖Φ(w)δ‖² ≤ (1 + ε)‖Φ(c)δ‖² + (ε + ε²)‖δ‖²`; with `δ = D_T u`, `‖δ‖² = uᵀL_e u` and
+/// `‖x_T‖² = uᵀL_e²u` ([`prove_gramian`]) the matrix above is what remains. With `ε = 0` it
+/// is [`prove_gramian`] itself.
+pub fn prove_gramian_centred(
+    graph: &Graph,
+    coords: &TreeCoords,
+    phi_c: &IMatrix,
+    eps: f64,
+    gamma: f64,
+) -> bool {
+    if !(eps.is_finite() && eps >= 0.0) {
+        return false;
+    }
+    if eps == 0.0 {
+        return prove_gramian(graph, coords, phi_c, gamma);
+    }
+    let e = point(eps);
+    let dt = tree_incidence(graph, coords);
+    let le = IMatrix::from_fn(coords.p(), coords.p(), |a, b| point(coords.le[a][b] as f64));
+    let b = phi_c.mul(&dt);
+    let m = le
+        .scale(point(1.0) - e - e * e)
+        .sub(&b.transpose().mul(&b).scale(point(1.0) + e))
+        .sub(&le.mul(&le).scale(point(gamma)));
+    prove_positive_definite(&m).is_ok()
+}
+
+/// Proves `‖A(w)z‖_P < ρ‖z‖_P` for every signal `w` of a band from the centred form: the
+/// centre's action `a_c` on `1⊥` (enclosed), the perturbation bound `ε` in the Euclidean norm,
+/// and `c₁G₀ ≺ P ≺ c₂G₀` (proved by the caller; `c₁ = c₂ = 1` for `P = G₀`): interval Cholesky
+/// of `ρ_c²P − a_cᵀPa_c` with `ρ_c` = [`super::band::centred_rho`].
+pub fn prove_step_centred(
+    a_c: &IMatrix,
+    eps: f64,
+    p: &IMatrix,
+    rho: f64,
+    c1: f64,
+    c2: f64,
+) -> bool {
+    match super::band::centred_rho(rho, eps, c1, c2) {
+        Some(rc) => prove_step(a_c, p, rc),
+        None => false,
+    }
+}
