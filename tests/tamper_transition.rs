@@ -265,3 +265,37 @@ fn a_re_pointed_signals_file_is_refused() {
     assert!(!report.all_hold());
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// Issue E item 6: the single-metric witness `P` of a contraction claim must be exactly
+/// symmetric (interval Cholesky's mirror intersection is only valid for symmetric members).
+/// The fixture's Euclidean witness is given an explicit metric `P = G₀ = I + 11ᵀ` with one
+/// off-diagonal entry changed on one side only: refused as not symmetric. The same change on
+/// both sides is a symmetric metric and is not refused for symmetry.
+#[test]
+fn asymmetric_metric_refused() {
+    let with_metric = |asymmetric: bool| {
+        move |v: &mut Value| {
+            let w = &mut v["rates"]["contraction"]["witness"]["contraction"];
+            let mut p: Vec<Vec<f64>> = (0..3)
+                .map(|a| (0..3).map(|b| if a == b { 2.0 } else { 1.0 }).collect())
+                .collect();
+            p[0][1] = 1.0 + 1e-3;
+            if !asymmetric {
+                p[1][0] = 1.0 + 1e-3;
+            }
+            w["metric"] = serde_json::json!(p);
+            w["c1"] = Value::from(0.99);
+            w["c2"] = Value::from(1.01);
+        }
+    };
+    let r = verdict("metric-asym-single", "rates.contraction", with_metric(true));
+    assert!(
+        r.as_deref().is_some_and(|r| r.contains("not symmetric")),
+        "{r:?}"
+    );
+    let r = verdict("metric-sym-single", "rates.contraction", with_metric(false));
+    assert!(
+        !r.as_deref().is_some_and(|r| r.contains("symmetric")),
+        "{r:?}"
+    );
+}

@@ -175,3 +175,61 @@ fn lo_hi_columns_equal_to_the_value_are_the_nominal_signal() {
     let plain = with_band("plain", None);
     assert_eq!(rates(&c), rates(&plain));
 }
+
+/// Issue E item 5: on a wide band `certify` reported μ₁ ∈ [0, …] (its back-off overshot below
+/// zero) while the checker's proof accepts μ₁ ≥ 1.4. The certified lower ends of μ₁ and upper
+/// ends of μ₂ must be within a small relative tolerance of the best values the checker's
+/// proofs accept, found here by an independent bisection on those proofs.
+#[test]
+fn wide_band_mu_bounds_are_nearly_the_best_provable() {
+    use pecert::rigor::pe::{prove_mu1_at_least, prove_mu2_at_most, WindowProblem};
+    use pecert::rigor::window::CumulativeIntegrals;
+
+    let c = with_band("wide", Some("0.3"));
+    let cum = CumulativeIntegrals::new(&c.network.signals);
+    let pb = WindowProblem {
+        cum: &cum,
+        coords: &c.analysis.coords,
+        window: c.analysis.window,
+    };
+    // Best accepted μ₁ lower bound: bisection between 0 (always accepted) and 2.1, above the
+    // nominal signal's μ₁ ≈ 2.034 (refused, as checked).
+    let top = 2.1;
+    assert!(prove_mu1_at_least(&pb, top).is_err());
+    let (mut ok, mut bad) = (0.0f64, top);
+    for _ in 0..50 {
+        let mid = 0.5 * (ok + bad);
+        if prove_mu1_at_least(&pb, mid).is_ok() {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    let mu1 = c.analysis.pe.mu1.enclosure.inf();
+    eprintln!("μ₁: certified ≥ {mu1}, best accepted ≈ {ok}");
+    assert!(ok > 1.0, "the band still proves μ₁ ≥ {ok}");
+    assert!(prove_mu1_at_least(&pb, mu1).is_ok());
+    assert!(
+        mu1 >= ok * (1.0 - 1e-6),
+        "μ₁ ≥ {mu1} certified, {ok} provable"
+    );
+
+    // μ₂: the least accepted upper bound, bracketed by the certified one and its half.
+    let mu2 = c.analysis.pe.mu2.enclosure.sup();
+    assert!(prove_mu2_at_most(&pb, mu2).is_ok());
+    let (mut ok2, mut bad2) = (mu2 * 2.0, 0.0f64);
+    assert!(prove_mu2_at_most(&pb, ok2).is_ok() && prove_mu2_at_most(&pb, bad2).is_err());
+    for _ in 0..50 {
+        let mid = 0.5 * (ok2 + bad2);
+        if prove_mu2_at_most(&pb, mid).is_ok() {
+            ok2 = mid;
+        } else {
+            bad2 = mid;
+        }
+    }
+    eprintln!("μ₂: certified ≤ {mu2}, best accepted ≈ {ok2}");
+    assert!(
+        mu2 <= ok2 * (1.0 + 1e-6),
+        "μ₂ ≤ {mu2} certified, {ok2} provable"
+    );
+}

@@ -48,10 +48,13 @@ use inari::Interval;
 use nalgebra::DMatrix;
 
 use crate::model::Network;
+use crate::rigor::band::{centred_rho, has_band};
 use crate::rigor::chain::{
-    piece_lengths, piece_transitions, prove_chain, prove_link, segment_factors, ChainWitness,
+    centred_pieces, piece_lengths, piece_transitions, prove_chain_centred, prove_link,
+    segment_factors, ChainWitness,
 };
 use crate::rigor::matrix::IMatrix;
+use crate::rigor::scalar::point;
 use crate::rigor::transition::{euclidean_metric, on_disagreement, prove_sandwich};
 use crate::rigor::window::CumulativeIntegrals;
 
@@ -136,7 +139,21 @@ fn chain_outcome_with(
     if n < 2 || cum.segments() == 0 {
         return out;
     }
-    let Ok(factors) = segment_factors(&net.graph, cum, net.gain.enclosure) else {
+    // A band: propose and prove on the centre signal, with the perturbation bounds of the
+    // centred form (rigor::band); the floats below then follow the centre.
+    let band = has_band(cum);
+    let centre_cum;
+    let cum_f = if band {
+        let mut c = cum.clone();
+        for w in c.weights.iter_mut().flatten() {
+            *w = point(w.mid().max(w.inf()).max(0.0));
+        }
+        centre_cum = c;
+        &centre_cum
+    } else {
+        cum
+    };
+    let Ok(factors) = segment_factors(&net.graph, cum_f, net.gain.enclosure) else {
         return out;
     };
     let zf: Vec<DMatrix<f64>> = factors.iter().map(|f| on_disagreement(f).mid()).collect();
@@ -156,8 +173,16 @@ fn chain_outcome_with(
         f64::INFINITY
     };
     let breaks = choose_breaks(&growth, &durations, opt.piece_log_contraction, max_duration);
-    let Ok(pieces) = piece_transitions(&factors, &breaks) else {
-        return out;
+    let (pieces, eps) = if band {
+        match centred_pieces(&net.graph, cum, net.gain.enclosure, &breaks) {
+            Ok((p, e)) => (p, Some(e)),
+            Err(_) => return out,
+        }
+    } else {
+        match piece_transitions(&factors, &breaks) {
+            Ok(p) => (p, None),
+            Err(_) => return out,
+        }
     };
     let Ok(lengths) = piece_lengths(cum, &breaks) else {
         return out;
@@ -198,8 +223,18 @@ fn chain_outcome_with(
         }
         for gamma in weights {
             let q = link_weights(&dominant, &g0, gamma, eta * l);
-            let found = periodic_stein(&am, &log_rho, &q)
-                .and_then(|p| prove_witness(&pieces, &lengths, &am, p, &g0, breaks.clone(), tau));
+            let found = periodic_stein(&am, &log_rho, &q).and_then(|p| {
+                prove_witness(
+                    &pieces,
+                    eps.as_deref(),
+                    &lengths,
+                    &am,
+                    p,
+                    &g0,
+                    breaks.clone(),
+                    tau,
+                )
+            });
             if found.is_some() {
                 out.proved = found;
                 return out;
@@ -414,8 +449,10 @@ fn periodic_stein(
 
 /// Tight `ρ_j`, `c₁,ⱼ`, `c₂,ⱼ` for the metrics `p`, proved; the witness and its proved
 /// enclosures.
+#[allow(clippy::too_many_arguments)]
 fn prove_witness(
     pieces: &[IMatrix],
+    eps: Option<&[f64]>,
     lengths: &[Interval],
     am: &[DMatrix<f64>],
     p: Vec<DMatrix<f64>>,
@@ -432,20 +469,6 @@ fn prove_witness(
     }
     let p: Vec<DMatrix<f64>> = p.iter().map(|m| symmetric(&(m / lo))).collect();
     let pi: Vec<IMatrix> = p.iter().map(IMatrix::from_f64).collect();
-    let mut rhos = Vec::with_capacity(n);
-    for j in 1..=n {
-        let (prev, next) = (&p[j - 1], &p[j % n]);
-        let a = &am[j - 1];
-        let e = generalized_eigs(&(a.transpose() * next * a), prev)?;
-        let est = e[e.len() - 1].max(0.0).sqrt();
-        if !(est > 0.0) {
-            return None;
-        }
-        let rho = prove_factor(est, |rho| {
-            prove_link(&pieces[j - 1], &pi[j - 1], &pi[j % n], rho).is_ok()
-        })?;
-        rhos.push(rho);
-    }
     // c₁,ⱼ, c₂,ⱼ: the extreme generalised eigenvalues of (P_j, G₀), widened until proved.
     let g0i = IMatrix::from_f64(g0);
     let mut c1 = Vec::with_capacity(n);
@@ -470,6 +493,32 @@ fn prove_witness(
             }
         }
     }
+    let mut rhos = Vec::with_capacity(n);
+    for j in 1..=n {
+        let (prev, next) = (&p[j - 1], &p[j % n]);
+        let a = &am[j - 1];
+        let e = generalized_eigs(&(a.transpose() * next * a), prev)?;
+        let est = e[e.len() - 1].max(0.0).sqrt();
+        if !(est > 0.0) {
+            return None;
+        }
+        let rho = match eps {
+            None => prove_factor(est, |rho| {
+                prove_link(&pieces[j - 1], &pi[j - 1], &pi[j % n], rho).is_ok()
+            })?,
+            Some(eps) => {
+                // A band: ρ_j = ρ_c + √(c₂,ⱼ/c₁,ⱼ₋₁)·ε_j (rigor::chain::prove_chain_centred).
+                let (a1, a2) = (c1[j - 1], c2[j % n]);
+                let est = est + (a2 / a1).sqrt() * eps[j - 1];
+                prove_factor(est, |rho| {
+                    centred_rho(rho, eps[j - 1], a1, a2).is_some_and(|rc| {
+                        prove_link(&pieces[j - 1], &pi[j - 1], &pi[j % n], rc).is_ok()
+                    })
+                })?
+            }
+        };
+        rhos.push(rho);
+    }
     let witness = ChainWitness {
         breaks,
         metrics: p
@@ -484,7 +533,7 @@ fn prove_witness(
         c1,
         c2,
     };
-    let (rate, constant) = prove_chain(pieces, lengths, tau, &witness).ok()?;
+    let (rate, constant) = prove_chain_centred(pieces, eps, lengths, tau, &witness).ok()?;
     Some((witness, rate, constant))
 }
 

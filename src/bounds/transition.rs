@@ -108,6 +108,9 @@ impl TransitionRates {
 /// Fraction of the Floquet rate given up for a well-conditioned metric (0.5 %).
 pub const PERIODIC_ETA: f64 = 5e-3;
 
+/// The fractions `η` of the Floquet rate tried for the Stein metric of a band's monodromy.
+const BAND_ETAS: [f64; 4] = [PERIODIC_ETA, 0.05, 0.2, 0.5];
+
 /// Computes and proves the transition-based rates. For periodic signals the grid window is
 /// the period (the monodromy); otherwise the certify window on the grid `t_0 + jT`.
 pub fn transition_rates(
@@ -143,8 +146,14 @@ pub fn transition_rates(
         let c = euclidean_contraction_centred(&ct, w, grid.waits);
         contraction = better(contraction, c, |r| r.rate.inf());
         if let Some(tau) = cum.period {
-            let p = periodic_rate_centred(&ct[0], tau, PERIODIC_ETA);
-            periodic = better(periodic, p, |r| r.rate.inf());
+            // The band's perturbation costs √(c₂/c₁)·ε in a metric: better-conditioned
+            // metrics (larger η, down to G₀ itself) can win.
+            for eta in BAND_ETAS {
+                let p = periodic_rate_centred(&ct[0], tau, eta);
+                periodic = better(periodic, p, |r| r.rate.inf());
+            }
+            let euclid = euclidean_contraction_centred(&ct[..1], tau, 2);
+            periodic = better(periodic, euclid, |r| r.rate.inf());
             // The centre's monodromy estimates the Floquet rate of the centre signal.
             floquet = Some(floquet_estimate(&on_disagreement(&ct[0].centre), tau));
         }

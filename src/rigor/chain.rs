@@ -83,6 +83,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::Graph;
 
+use super::band::{centred_product, centred_rho, has_band, segment_held_factors};
 use super::cholesky::{prove_positive_definite, PdFailure};
 use super::expm::{expm_enclosure, expm_neg_laplacian, product};
 use super::log::ln;
@@ -329,7 +330,30 @@ pub fn prove_chain(
     period: Interval,
     w: &ChainWitness,
 ) -> Result<(Interval, Interval), String> {
+    prove_chain_centred(pieces, None, lengths, period, w)
+}
+
+/// [`prove_chain`] for a band in centred form ([`super::band`]): `pieces[j−1]` encloses the
+/// transition of piece `j` for the band's *centre* signal and `eps[j−1]` bounds, in the
+/// Euclidean norm of `1⊥`, how far any signal of the band moves it. Item 1 is then proved on
+/// the centre with the factor `ρ_c,j ≤ ρ_j − √(c₂,ⱼ/c₁,ⱼ₋₁)·ε_j` (rounded down): for every `z`,
+/// `‖A_j(w)z‖_{P_j} ≤ ‖A_j(c)z‖_{P_j} + √c₂,ⱼ ε_j ‖z‖_{G₀} < (ρ_c,j + √(c₂,ⱼ/c₁,ⱼ₋₁) ε_j)
+/// ‖z‖_{P_{j−1}}`, using the sandwiches of item 2 (proved first). With `eps = None` this is
+/// [`prove_chain`].
+pub fn prove_chain_centred(
+    pieces: &[IMatrix],
+    eps: Option<&[f64]>,
+    lengths: &[Interval],
+    period: Interval,
+    w: &ChainWitness,
+) -> Result<(Interval, Interval), String> {
     let n_pieces = w.pieces();
+    if eps.is_some_and(|e| e.len() != n_pieces) {
+        return Err(format!(
+            "the witness has {n_pieces} pieces, {} perturbation bounds were computed",
+            eps.map_or(0, |e| e.len())
+        ));
+    }
     if n_pieces == 0 {
         return Err("the breaks need at least two entries".into());
     }
@@ -402,7 +426,25 @@ pub fn prove_chain(
     }
     for j in 1..=n_pieces {
         let (b0, b1) = (w.breaks[j - 1], w.breaks[j]);
-        if let Err(f) = prove_link(&pieces[j - 1], &p[j - 1], &p[j % n_pieces], w.rhos[j - 1]) {
+        let rho = match eps {
+            None => w.rhos[j - 1],
+            Some(e) => {
+                match centred_rho(w.rhos[j - 1], e[j - 1], w.c1[j - 1], w.c2[j % n_pieces]) {
+                    Some(rc) => rc,
+                    None => {
+                        return Err(format!(
+                            "piece {j} (segments {b0}..{b1}): ρ_{j} = {:e} does not exceed the \
+                         band's perturbation √(c₂,{}/c₁,{})·ε = {:e}",
+                            w.rhos[j - 1],
+                            j % n_pieces,
+                            j - 1,
+                            (w.c2[j % n_pieces] / w.c1[j - 1]).sqrt() * e[j - 1]
+                        ))
+                    }
+                }
+            }
+        };
+        if let Err(f) = prove_link(&pieces[j - 1], &p[j - 1], &p[j % n_pieces], rho) {
             return Err(format!(
                 "piece {j} (segments {b0}..{b1}): ρ_{j}²P_{} − A_{j}ᵀP_{}A_{j} is not provably \
                  positive definite ({})",
@@ -469,7 +511,40 @@ pub fn verify_chain(
     let lengths = piece_lengths(cum, &w.breaks)?;
     let factors = segment_factors(graph, cum, gain)?;
     let pieces = piece_transitions(&factors, &w.breaks)?;
-    prove_chain(&pieces, &lengths, period, w)
+    let entrywise = prove_chain(&pieces, &lengths, period, w);
+    if entrywise.is_ok() || !has_band(cum) {
+        return entrywise;
+    }
+    // A band: the centred form of every piece (rigor::band).
+    let (pieces, eps) = centred_pieces(graph, cum, gain, &w.breaks)?;
+    prove_chain_centred(&pieces, Some(&eps), &lengths, period, w).map_err(|e| {
+        format!(
+            "{} (entrywise enclosures: {})",
+            e,
+            entrywise.err().unwrap_or_default()
+        )
+    })
+}
+
+/// The centred forms ([`super::band::centred_product`]) of the pieces at `breaks`: the centre
+/// signal's piece transitions on `1⊥` (coordinates `z`, enclosed) and their perturbation bounds
+/// `ε_j`.
+pub fn centred_pieces(
+    graph: &Graph,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    breaks: &[usize],
+) -> Result<(Vec<IMatrix>, Vec<f64>), String> {
+    check_breaks(breaks, cum.segments())?;
+    let factors =
+        segment_held_factors(cum, gain).ok_or("the gain and the segment lengths must be finite")?;
+    Ok(breaks
+        .windows(2)
+        .map(|b| {
+            let ct = centred_product(graph, &factors[b[0]..b[1]]);
+            (on_disagreement(&ct.centre), ct.eps)
+        })
+        .unzip())
 }
 
 #[cfg(test)]
