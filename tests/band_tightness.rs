@@ -274,3 +274,67 @@ fn one_percent_band_keeps_contraction_and_periodic_on_the_paper_fixture() {
         );
     }
 }
+
+/// The core bound of the centred form (`pecert::rigor::band`): for random networks with
+/// dropped links (segments whose graph is disconnected, where no decay helps) and a ±20 %
+/// band, `‖Φ(w) − Φ(c)‖₂ ≤ ε` for every sampled signal `w` of the band, and the float
+/// transition of the centre lies in the centre's enclosure (floats from eigen-decompositions).
+#[test]
+fn centred_form_encloses_every_sampled_signal() {
+    use pecert::model::load_network;
+    use pecert::rigor::band::{centred_product, segment_held_factors};
+    use pecert::rigor::window::CumulativeIntegrals;
+
+    let draw = common::Draw {
+        nodes: 3..=5,
+        extra: 0..=2,
+        samples: 2..=6,
+        step: (0.1, 0.6),
+        p_zero: 0.3,
+        weight: (0.0, 2.0),
+    };
+    let band = 0.2;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for seed in 0..8 {
+        let net = Net::random(&mut rng, &draw, true, 1.0);
+        let path = write_with_band(&net, &format!("centred-{seed}"), "0.2");
+        let model = load_network(&path).expect("loads");
+        let cum = CumulativeIntegrals::new(&model.signals);
+        let factors = segment_held_factors(&cum, model.gain.enclosure).expect("finite");
+        let ct = centred_product(&model.graph, &factors);
+        // The centre signal: midpoints of the band's enclosures.
+        let mut centre = net.clone();
+        for (j, row) in centre.w.iter_mut().enumerate() {
+            for (e, x) in row.iter_mut().enumerate() {
+                *x = cum.weights[j][e].mid();
+            }
+        }
+        let phi_c = centre.transition(centre.times[0], centre.end, 1.0);
+        for a in 0..net.n {
+            for b in 0..net.n {
+                let x = ct.centre[(a, b)];
+                assert!(
+                    x.inf() - 1e-12 <= phi_c[(a, b)] && phi_c[(a, b)] <= x.sup() + 1e-12,
+                    "seed {seed}: Φ(c)[{a},{b}] = {} outside [{}, {}]",
+                    phi_c[(a, b)],
+                    x.inf(),
+                    x.sup()
+                );
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for s in band_samples(&net, band * 0.999, 0).iter().take(64).chain(
+            band_samples(&net, band * 0.999, 100)
+                .iter()
+                .skip(1 << (net.w.len() * net.edges.len())),
+        ) {
+            let d = s.transition(s.times[0], s.end, 1.0) - &phi_c;
+            worst = worst.max(norm2(&d));
+        }
+        eprintln!(
+            "seed {seed}: ε = {:.4e}, worst sampled ‖Φ(w) − Φ(c)‖ = {worst:.4e}",
+            ct.eps
+        );
+        assert!(worst <= ct.eps, "seed {seed}: {worst} > ε = {}", ct.eps);
+    }
+}

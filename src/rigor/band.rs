@@ -28,7 +28,8 @@
 //! `L(w − c)` kills `1` and maps into `1⊥`, so only the restrictions to `1⊥` matter and
 //! `‖E(w) − E(c)‖₂ ≤ ∫₀¹ e^{−(1−s)a} τ‖L(w − c)‖₂ e^{−sa} ds = τ ‖L(w − c)‖₂ e^{−a}`.
 //! For a signed `d = w − c`, `|xᵀL(d)x| = |Σ_e d_e (Dᵀx)_e²| ≤ xᵀL(r)x`, so `‖L(d)‖₂ ≤
-//! λ_max(L(r)) ≤ max_v 2 Σ_{e ∋ v} r_e` (Gershgorin). Hence `‖Δ‖₂ ≤ δ := τ̄ · g(r) · e^{−a}`.
+//! λ_max(L(r)) ≤ g(r)`, with `g(r)` Gershgorin's `max_v 2 Σ_{e ∋ v} r_e` or a Cholesky proof of
+//! `g I − L(r) ≻ 0`. Hence `‖Δ‖₂ ≤ δ := τ̄ · g(r) · e^{−a}`.
 //!
 //! *Products (telescoping).* With `Φ_k = E_k Φ_{k−1}`, `Φ_0 = I`:
 //! `Φ_k(w) − Φ_k(c) = E_k(w) (Φ_{k−1}(w) − Φ_{k−1}(c)) + (E_k(w) − E_k(c)) Φ_{k−1}(c)`.
@@ -36,7 +37,8 @@
 //! `ε_k = e^{−a_k} ε_{k−1} + δ_k σ_{k−1}` bounds `‖Φ_k(w) − Φ_k(c)‖₂` (`ε_0 = 0`).
 //! `σ` is bounded from the enclosure `𝐂_{k−1}`: `‖X|₁⊥‖₂ = ‖X − 11ᵀ/n‖₂` (as `X1 = 1`), at
 //! most its Frobenius norm and at most `√(‖·‖₁‖·‖_∞)`, both from entry magnitudes; and at
-//! most `1` (a product of contractions of `1⊥`).
+//! most `1` (a product of contractions of `1⊥`). Each `ε_k` is also capped by the trivial
+//! `‖Φ_k(w)|₁⊥‖ + ‖Φ_k(c)|₁⊥‖ ≤ 1 + σ_k`.
 //!
 //! Every bound is computed in interval arithmetic and its upper end taken; `e^{−a}` is
 //! `1/e^{a}` with `e^{a}` from the scaled Taylor enclosure of [`expm_enclosure`], and the
@@ -45,18 +47,22 @@
 //!
 //! # Using it
 //!
-//! With `A = [I 0] Φ Q` the action on the coordinates `z` of `1⊥` (`‖δ‖² = zᵀG₀z`), the
-//! perturbation `A(w) − A(c)` has `G₀`-norm `≤ ε`. If `c₁G₀ ≺ P ≺ c₂G₀` and `Q₂ ≺ c₂G₀`,
-//! `Q₁ ≻ c₁G₀` are proved, then `‖(A(w) − A(c))z‖_{Q₂} ≤ √(c₂/c₁) ε ‖z‖_{Q₁}`; so a proof
-//! of `‖A(c)z‖_{Q₂} < ρ_c ‖z‖_{Q₁}` (interval Cholesky on the centre's enclosure) gives
-//! `‖A(w)z‖_{Q₂} < (ρ_c + √(c₂/c₁)ε) ‖z‖_{Q₁}` for every signal of the band ([`centred_rho`]).
+//! With `A = [I 0] Φ Q` the action on the coordinates `z` of `1⊥` (`‖δ‖² = zᵀG₀z`, `δ = Qz`),
+//! `(A(w) − A(c))z` has `G₀`-norm `‖(Φ(w) − Φ(c))δ‖₂ ≤ ε‖z‖_{G₀}`. For metrics with proved
+//! `P_prev ≻ c₁G₀` and `P_next ≺ c₂G₀` this gives `‖(A(w) − A(c))z‖_{P_next} ≤ √(c₂/c₁) ε
+//! ‖z‖_{P_prev}`; so a proof of `‖A(c)z‖_{P_next} < ρ_c ‖z‖_{P_prev}` (interval Cholesky on the
+//! centre's enclosure) gives `‖A(w)z‖_{P_next} < (ρ_c + √(c₂/c₁)ε) ‖z‖_{P_prev}` for every
+//! signal of the band ([`centred_rho`]; `P_prev = P_next = G₀` needs no `c`'s).
+//!
+//! What is not covered: signals that vary *inside* a hold interval (each factor holds one `w`
+//! for its whole segment), as everywhere in pecert.
 
 use inari::Interval;
 
 use crate::model::Graph;
 
 use super::cholesky::prove_positive_definite;
-use super::eigen::float_eigen;
+use super::eigen::{float_eigen, prove_lambda_max_below};
 use super::expm::{expm_enclosure, expm_neg_laplacian};
 use super::matrix::IMatrix;
 use super::scalar::{iv, point};
@@ -103,16 +109,34 @@ fn centre_radius(w: &[Interval]) -> (Vec<f64>, Vec<f64>) {
     (c, r)
 }
 
-/// `max_v 2 Σ_{e ∋ v} r_e ≥ λ_max(L(r))` (Gershgorin; rounded up).
-fn gershgorin(graph: &Graph, r: &[f64]) -> f64 {
+/// An upper bound on `λ_max(L(r))`: Gershgorin's `max_v 2 Σ_{e ∋ v} r_e` (rounded up), or,
+/// when smaller, the float `λ_max` of `L(r)` widened by a relative `10⁻⁹ … 10⁻³` and proved
+/// by interval Cholesky of `bI − L(r) ≻ 0`.
+fn lambda_max_upper(graph: &Graph, r: &[f64]) -> f64 {
     let mut deg = vec![point(0.0); graph.n()];
     for (e, ed) in graph.edges.iter().enumerate() {
         deg[ed.head] += point(r[e]);
         deg[ed.tail] += point(r[e]);
     }
-    deg.iter()
+    let gershgorin = deg
+        .iter()
         .map(|d| (point(2.0) * *d).sup())
-        .fold(0.0, f64::max)
+        .fold(0.0, f64::max);
+    if !(gershgorin > 0.0 && gershgorin.is_finite()) {
+        return gershgorin;
+    }
+    let l = laplacian(graph, &r.iter().map(|&x| point(x)).collect::<Vec<_>>());
+    let (vals, _) = float_eigen(&l);
+    let est = vals.last().copied().unwrap_or(f64::NAN);
+    if est.is_finite() && est > 0.0 {
+        for f in [1e-9, 1e-6, 1e-3] {
+            let b = est * (1.0 + f);
+            if b < gershgorin && prove_lambda_max_below(&l, b) {
+                return b;
+            }
+        }
+    }
+    gershgorin
 }
 
 /// A proved `μ ≥ 0` with `δᵀL(w̲)δ ≥ μ‖δ‖²` on `1⊥` (`μ ≤ λ₂(L(w̲))`): the float `λ₂` of the
@@ -203,10 +227,15 @@ pub fn centred_product(graph: &Graph, factors: &[HeldFactor]) -> CentredTransiti
         let decay = (point(1.0) / exp_scalar(iv(a.inf().max(0.0), a.inf().max(0.0))))
             .sup()
             .min(1.0);
-        let delta = point(tau.sup()) * point(gershgorin(graph, &r)) * point(decay);
+        let delta = point(tau.sup()) * point(lambda_max_upper(graph, &r)) * point(decay);
         eps = point(decay).mul_add(eps, delta * point(sigma));
         centre = e_c.mul(&centre);
         sigma = norm_on_perp(&centre);
+        // Trivially ‖Φ(w) − Φ(c)‖ ≤ ‖Φ(w)|₁⊥‖ + ‖Φ(c)|₁⊥‖ ≤ 1 + σ.
+        let cap = (point(1.0) + point(sigma)).sup();
+        if eps.sup() > cap {
+            eps = point(cap);
+        }
     }
     let e = eps.sup();
     CentredTransition {
