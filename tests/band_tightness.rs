@@ -338,3 +338,57 @@ fn centred_form_encloses_every_sampled_signal() {
         assert!(worst <= ct.eps, "seed {seed}: {worst} > ε = {}", ct.eps);
     }
 }
+
+/// A band certificate's transition witnesses tampered with: a smaller ρ for the contraction or
+/// the periodic chain, or a raised γ, is refused by the checker (the centred proof does not
+/// accept them either).
+#[test]
+fn tampered_band_witnesses_are_refused() {
+    let path = write_with_band(&three_node(), "band3-tamper", "0.05");
+    let c = certify_and_check(&path);
+    let out = path.parent().unwrap().join("cert.json");
+    let base: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let edits: Vec<(&str, &str, f64)> = vec![
+        (
+            "rates.contraction",
+            "/rates/contraction/witness/contraction/rho",
+            0.9,
+        ),
+        ("rates.gramian", "/rates/gramian/witness/gramian/gamma", 1.1),
+    ];
+    let mut edits = edits;
+    if c.transitions.chain.is_some() && base.pointer("/rates/periodic/witness/chain").is_some() {
+        edits.push((
+            "rates.periodic",
+            "/rates/periodic/witness/chain/rhos/0",
+            0.9,
+        ));
+    } else {
+        edits.push((
+            "rates.periodic",
+            "/rates/periodic/witness/contraction/rho",
+            0.9,
+        ));
+    }
+    for (claim, pointer, f) in edits {
+        let mut v = base.clone();
+        let x = v
+            .pointer_mut(pointer)
+            .unwrap_or_else(|| panic!("{pointer}"));
+        *x = serde_json::Value::from(x.as_f64().unwrap() * f);
+        std::fs::write(&out, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+        let report = check_certificate(&out).unwrap();
+        let line = report
+            .results
+            .iter()
+            .find(|r| r.claim.starts_with(claim))
+            .unwrap();
+        // Refused by the proof itself (not only by the rate now exceeding the claimed upper end).
+        let r = line.refusal.as_deref().unwrap_or("");
+        assert!(
+            r.contains("positive definite") || r.contains("perturbation"),
+            "{pointer} × {f}: {line}"
+        );
+    }
+}
