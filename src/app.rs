@@ -7,17 +7,19 @@ use crate::bounds::choice::{default_tree, default_windows};
 use crate::bounds::paper_best::{paper_best, PaperBest};
 use crate::bounds::transition::{grid_transitions, transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
+use crate::certificate::checker::check_certificate_with;
 use crate::certificate::writer::build_certificate;
-use crate::certificate::{check_certificate, Certificate};
+use crate::certificate::Certificate;
+use crate::model::limits::num_text;
 use crate::model::network::{
     check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
 };
-use crate::model::{load_network, InputError, Network};
+use crate::model::{load_network, InputError, Network, WorkLimits};
 use crate::optimize::lyapunov::{lyapunov_sdp, LyapunovResult};
 use crate::optimize::mu1::{mu1_program, Mu1Result};
 use crate::optimize::SolverSettings;
 use crate::rigor::pe::WindowProblem;
-use crate::rigor::transition::on_disagreement;
+use crate::rigor::transition::{factor_bound, on_disagreement, Grid};
 use crate::rigor::window::CumulativeIntegrals;
 
 /// Exit codes (part of the contract).
@@ -40,6 +42,8 @@ pub struct CertifyArgs {
     pub out: Option<PathBuf>,
     /// Run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
     pub optimize: bool,
+    /// Work beyond these limits is refused before it starts (`--limit NAME=VALUE`).
+    pub limits: WorkLimits,
 }
 
 /// What `--optimize` found (the solver proposes; only proved numbers become claims).
@@ -67,6 +71,12 @@ pub struct Certified {
 /// Loads the network, applies overrides, analyses, and builds the certificate.
 pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     let mut net = load_network(&args.network)?;
+    let limits = &args.limits;
+    limits.check_network(&net)?;
+    if let Some(out) = &args.out {
+        refuse_input_overwrite(out, &net)?;
+    }
+    check_paper_best_work(limits, &net)?;
     let cl = Path::new(COMMAND_LINE);
     if let Some(g) = &args.gain {
         let g = parse_override(g, "--gain")?;
@@ -86,9 +96,24 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         Some(w) => {
             let w = parse_override(w, "--window")?;
             check_window(&net, &w, cl, "--window")?;
+            check_transition_work(limits, &net, &cum, w.enclosure, cl, "--window")?;
             Some((w.enclosure, "--window"))
         }
-        None => net.certify.window.map(|w| (w.enclosure, "network file")),
+        None => match net.certify.window {
+            Some(w) => {
+                let field = "certify.window";
+                check_transition_work(limits, &net, &cum, w.enclosure, &net.path, field)?;
+                Some((w.enclosure, "network file"))
+            }
+            None => {
+                // The default windows: the period, or j/8 of the horizon (the shortest first).
+                if let Some(&w) = default_windows(&net).first() {
+                    let file = net.signals.file.clone();
+                    check_transition_work(limits, &net, &cum, w, &file, "signals")?;
+                }
+                None
+            }
+        },
     };
     let (analysis, window_source) = match window {
         Some((w, src)) => (paper_analysis(&net, &cum, &tree, w), src),
@@ -168,6 +193,178 @@ fn optimize(
     }
 }
 
+/// Refuses (before any work) a window whose grid of transition windows, or whose held segment
+/// factors (`n × n` interval matrices each), exceed the limits; `file` and `field` name where
+/// the window came from.
+pub fn check_transition_work(
+    limits: &WorkLimits,
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    window: inari::Interval,
+    file: &Path,
+    field: &str,
+) -> Result<(), InputError> {
+    let w = cum.period.unwrap_or(window);
+    let windows = Grid::count_bound(cum, w);
+    let horizon = net.signals.end.nearest - net.signals.times[0].nearest;
+    limits.require(
+        "grid_windows",
+        windows,
+        file,
+        field,
+        &format!(
+            "the window {} on the horizon {}",
+            num_text(window.mid()),
+            num_text(horizon)
+        ),
+    )?;
+    let n = net.graph.n() as f64;
+    let factors = factor_bound(cum.period.is_some(), cum.segments(), windows);
+    limits.require(
+        "transition_entries",
+        factors * n * n,
+        file,
+        field,
+        &format!(
+            "the transition proofs multiply up to {factors} held segment factors of {n}×{n} \
+             entries"
+        ),
+    )
+}
+
+/// Refuses (before any work) a `paper_best` search over more (tree, window) pairs than the
+/// limit: the spanning trees it enumerates (or the local search's cap) × the N + 1 windows.
+pub fn check_paper_best_work(limits: &WorkLimits, net: &Network) -> Result<(), InputError> {
+    use crate::bounds::paper_best::{spanning_tree_count, EXHAUSTIVE_TREE_LIMIT, MAX_LOCAL_TREES};
+    let count = spanning_tree_count(&net.graph);
+    let trees = if count <= EXHAUSTIVE_TREE_LIMIT as f64 + 0.5 {
+        count.round().max(1.0)
+    } else {
+        MAX_LOCAL_TREES as f64
+    };
+    let windows = net.signals.len() as f64 + 1.0;
+    limits.require(
+        "paper_best_pairs",
+        trees * windows,
+        &net.path,
+        "edges",
+        &format!("the paper_best search over {trees} spanning trees × {windows} windows"),
+    )
+}
+
+/// Refuses an output path that is one of the certificate's own inputs (the network file or
+/// its signals file), comparing canonical paths.
+pub fn refuse_input_overwrite(out: &Path, net: &Network) -> Result<(), InputError> {
+    let target = canonical_target(out);
+    for input in [&net.path, &net.signals.file] {
+        if let (Some(t), Ok(i)) = (&target, std::fs::canonicalize(input)) {
+            if *t == i {
+                return Err(InputError::field(
+                    COMMAND_LINE,
+                    "--out",
+                    None,
+                    format!(
+                        "{} is an input of this certificate ({}); refusing to overwrite it",
+                        out.display(),
+                        input.display()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The canonical path `out` would have: itself if it exists, else its canonical folder
+/// joined with its file name (`None` when the folder does not exist yet: then it is no input).
+fn canonical_target(out: &Path) -> Option<PathBuf> {
+    if let Ok(p) = std::fs::canonicalize(out) {
+        return Some(p);
+    }
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    Some(std::fs::canonicalize(dir).ok()?.join(out.file_name()?))
+}
+
+/// The certificate as JSON text (pretty, with a final newline). Refuses a certificate that
+/// holds a non-finite number (serde would write it as `null`, which no checker reads),
+/// naming its JSON path.
+pub fn certificate_json(cert: &Certificate) -> Result<String, String> {
+    let value = serde_json::to_value(cert).map_err(|e| e.to_string())?;
+    if let Some(at) = first_null(&value, String::new()) {
+        return Err(format!(
+            "the certificate holds a non-finite number at `{at}`; it is not written"
+        ));
+    }
+    let mut text = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+    text.push('\n');
+    Ok(text)
+}
+
+fn first_null(v: &serde_json::Value, at: String) -> Option<String> {
+    use serde_json::Value;
+    let join = |k: &str| {
+        if at.is_empty() {
+            k.to_string()
+        } else {
+            format!("{at}.{k}")
+        }
+    };
+    match v {
+        Value::Null => Some(at),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_null(x, format!("{at}[{i}]"))),
+        Value::Object(map) => map.iter().find_map(|(k, x)| first_null(x, join(k))),
+        _ => None,
+    }
+}
+
+/// Writes the certificate of `c` to `path` atomically: the JSON goes to a temporary file in
+/// the same folder, is flushed to disk, then renamed over `path`, so `path` is either left
+/// as it was or holds the whole certificate; the temporary file is removed on any error.
+/// Refuses (exit 2) to overwrite an input of the certificate and to write a non-finite
+/// number.
+pub fn write_certificate(path: &Path, c: &Certified) -> Result<(), InputError> {
+    use std::io::Write as _;
+    refuse_input_overwrite(path, &c.network)?;
+    let text = certificate_json(&c.certificate).map_err(|m| InputError::file(path, m))?;
+    let fail = |what: &str, e: std::io::Error| {
+        InputError::file(path, format!("cannot write certificate: {what}: {e}"))
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| fail("cannot create the folder", e))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| InputError::file(path, "cannot write certificate: not a file name"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let result = (|| {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| fail("cannot create a temporary file", e))?;
+        f.write_all(text.as_bytes())
+            .and_then(|()| f.sync_all())
+            .map_err(|e| fail("cannot write the temporary file", e))?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(|e| fail("cannot rename the temporary file", e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
 fn rate_key(a: &PaperAnalysis) -> f64 {
     a.rate.as_ref().map_or(f64::NEG_INFINITY, |r| r.rate.inf())
 }
@@ -179,10 +376,15 @@ pub fn certify_report(c: &Certified) -> String {
 
 /// Runs `check` on each certificate; returns the text and the exit code.
 pub fn check(paths: &[PathBuf]) -> (String, i32) {
+    check_with(paths, &WorkLimits::default())
+}
+
+/// [`check`] within `limits` (work beyond them is refused before it starts, exit 2).
+pub fn check_with(paths: &[PathBuf], limits: &WorkLimits) -> (String, i32) {
     let mut out = String::new();
     let mut code = exit::OK;
     for p in paths {
-        match check_certificate(p) {
+        match check_certificate_with(p, limits) {
             Ok(report) => {
                 out.push_str(&format!("{}\n", p.display()));
                 for r in &report.results {
@@ -230,6 +432,8 @@ pub struct SimulateArgs {
     pub csv: Option<PathBuf>,
     /// No progress bar.
     pub quiet: bool,
+    /// Work beyond these limits is refused before it starts (`--limit NAME=VALUE`).
+    pub limits: WorkLimits,
 }
 
 /// What `pecert simulate` did.
@@ -264,11 +468,13 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
         None => None,
     };
     sim::check_until(&net, until)?;
+    check_trace_work(&args.limits, &net, until)?;
     let certified = {
         let _spinner = Spinner::new("certifying the envelopes", show);
         certify(&CertifyArgs {
             network: args.network.clone(),
             gain: args.gain.clone(),
+            limits: args.limits.clone(),
             ..Default::default()
         })?
     };
@@ -317,6 +523,32 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
     })
 }
 
+/// Refuses (before any work) a simulation that would record more than the limit of values:
+/// one row of `n` values per held segment up to `until` (for periodic signals, the segments of
+/// every period begun before `until`).
+pub fn check_trace_work(limits: &WorkLimits, net: &Network, until: f64) -> Result<(), InputError> {
+    let s = &net.signals;
+    let t0 = s.times[0].nearest;
+    let periods = if s.periodic {
+        ((until - t0) / (s.end.nearest - t0)).ceil().max(1.0)
+    } else {
+        1.0
+    };
+    let rows = periods * s.len() as f64 + 1.0;
+    limits.require(
+        "trace_entries",
+        rows * net.graph.n() as f64,
+        Path::new(COMMAND_LINE),
+        "--until",
+        &format!(
+            "simulating to {} records {} rows of {} values",
+            num_text(until),
+            num_text(rows),
+            net.graph.n()
+        ),
+    )
+}
+
 /// The gains `pecert compare` uses without `--gains`.
 pub const DEFAULT_GAINS: &str = "0.1,0.5,1,2,5,10,20,50";
 
@@ -334,6 +566,8 @@ pub struct CompareArgs {
     pub optimize: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Work beyond these limits is refused before it starts (`--limit NAME=VALUE`).
+    pub limits: WorkLimits,
 }
 
 /// What `pecert compare` found.
@@ -387,6 +621,7 @@ pub fn compare(args: &CompareArgs) -> Result<Compared, InputError> {
             gain: Some(text.clone()),
             window: args.window.clone(),
             optimize: args.optimize,
+            limits: args.limits.clone(),
             ..Default::default()
         })?;
         runs.push((text.clone(), c));

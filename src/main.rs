@@ -42,6 +42,10 @@ enum Command {
         /// Also run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
         #[arg(long)]
         optimize: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress spinner.
         #[arg(long, short)]
         quiet: bool,
@@ -51,6 +55,10 @@ enum Command {
         /// Certificate files.
         #[arg(required = true)]
         certificates: Vec<PathBuf>,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
     Simulate {
@@ -77,6 +85,10 @@ enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -100,6 +112,10 @@ enum Command {
         /// Also run the Clarabel programs at every gain (adds the Lyapunov SDP's rate).
         #[arg(long)]
         optimize: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -123,8 +139,13 @@ fn main() -> ExitCode {
             tree,
             out,
             optimize,
+            limit,
             quiet,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = CertifyArgs {
                 network,
                 gain,
@@ -132,6 +153,7 @@ fn main() -> ExitCode {
                 tree,
                 out: out.clone(),
                 optimize,
+                limits,
             };
             // Shown only on a terminal and only once the work takes a noticeable time.
             let mut spinner = Spinner::new("certifying", enabled(quiet));
@@ -141,16 +163,13 @@ fn main() -> ExitCode {
                 Ok(c) => {
                     print!("{}", app::certify_report(&c));
                     match &out {
-                        Some(path) => match write_json(path, &c.certificate) {
+                        Some(path) => match app::write_certificate(path, &c) {
                             Ok(()) => {
                                 println!("certificate written to {}", path.display());
                                 exit::OK
                             }
                             Err(e) => {
-                                eprintln!(
-                                    "pecert: {}: cannot write certificate: {e}",
-                                    path.display()
-                                );
+                                eprintln!("pecert: {e}");
                                 exit::BAD_INPUT
                             }
                         },
@@ -166,8 +185,15 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Check { certificates } => {
-            let (text, code) = app::check(&certificates);
+        Command::Check {
+            certificates,
+            limit,
+        } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
+            let (text, code) = app::check_with(&certificates, &limits);
             print!("{text}");
             code
         }
@@ -180,8 +206,13 @@ fn main() -> ExitCode {
             plot,
             csv,
             json,
+            limit,
             quiet,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = app::SimulateArgs {
                 network,
                 x0,
@@ -191,6 +222,7 @@ fn main() -> ExitCode {
                 plot,
                 csv,
                 quiet,
+                limits,
             };
             match app::simulate(&args) {
                 Ok(s) => {
@@ -223,8 +255,13 @@ fn main() -> ExitCode {
             plot,
             json,
             optimize,
+            limit,
             quiet,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = app::CompareArgs {
                 network,
                 gains: Some(gains),
@@ -232,6 +269,7 @@ fn main() -> ExitCode {
                 plot,
                 optimize,
                 quiet,
+                limits,
             };
             match app::compare(&args) {
                 Ok(c) => {
@@ -290,16 +328,10 @@ fn main() -> ExitCode {
     ExitCode::from(code as u8)
 }
 
-fn write_json(
-    path: &std::path::Path,
-    cert: &pecert::certificate::Certificate,
-) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)?;
-        }
-    }
-    let mut text = serde_json::to_string_pretty(cert).map_err(std::io::Error::other)?;
-    text.push('\n');
-    std::fs::write(path, text)
+/// The work limits of `--limit NAME=VALUE` flags, or the exit code 2 after printing why.
+fn limits_or_exit(specs: &[String]) -> Result<pecert::model::WorkLimits, i32> {
+    pecert::model::WorkLimits::from_specs(specs).map_err(|e| {
+        eprintln!("pecert: {e}");
+        exit::BAD_INPUT
+    })
 }

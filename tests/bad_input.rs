@@ -888,12 +888,12 @@ fn uncertainty_band() {
         [1.0, 0.0, 10.0, 0.5],
         "nominal is the file's value"
     );
-    // A band wider than the value clamps the lower end at 0.
-    let net = NET.replace("hold = \"zoh\"", "hold = \"zoh\"\nuncertainty = 2");
+    // The widest band (r = 1, the limit) reaches down to 0.
+    let net = NET.replace("hold = \"zoh\"", "hold = \"zoh\"\nuncertainty = 1");
     let net = ok("uncertainty_band_wide", &net, "t,e1,e2,e3,e4\n0,1,1,1,1\n");
     let w = net.signals.weights[0][0];
     assert_eq!(w.inf(), 0.0);
-    assert_eq!(w.sup(), 3.0);
+    assert_eq!(w.sup(), 2.0);
 }
 
 #[test]

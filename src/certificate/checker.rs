@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use inari::Interval;
 use sha2::{Digest, Sha256};
 
-use crate::model::{self, InputError, Network, TreeCoords};
+use crate::model::limits::num_text;
+use crate::model::signals::MAX_MAGNITUDE;
+use crate::model::{self, InputError, Network, TreeCoords, WorkLimits};
 use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
 use crate::rigor::matrix::IMatrix;
@@ -21,8 +23,8 @@ use crate::rigor::pe::{
 use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_gramian, prove_sandwich, prove_step,
-    window_transition, Grid,
+    euclidean_metric, factor_bound, grid_count_bound, on_disagreement, prove_gramian,
+    prove_sandwich, prove_step, window_transition, Grid,
 };
 use crate::rigor::window::CumulativeIntegrals;
 
@@ -95,8 +97,14 @@ impl Claims {
     }
 }
 
-/// Reads and re-proves the certificate at `path`.
+/// Reads and re-proves the certificate at `path`, within the default [`WorkLimits`].
 pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
+    check_certificate_with(path, &WorkLimits::default())
+}
+
+/// Reads and re-proves the certificate at `path`. Work beyond `limits` is refused before it
+/// starts (exit 2, naming the field of the certificate or the input and the limit).
+pub fn check_certificate_with(path: &Path, limits: &WorkLimits) -> Result<CheckReport, CheckError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::file(path, format!("cannot read certificate: {e}")))?;
     let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
@@ -149,6 +157,7 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         return Ok(report(c));
     }
     let net = model::load_network(&network_path)?;
+    guard(path, &cert, &net, limits)?;
     // The bytes the model was parsed from must be the certified ones (network and the signals
     // file it names): this closes both a re-pointed `signals.file` and a change between reads.
     let parsed_ok = net
@@ -293,6 +302,115 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
         }
     }
     Ok(report(c))
+}
+
+/// Refuses, before any proof starts, a certificate whose numbers lie beyond the magnitudes
+/// the inputs may have (times, windows and gains at most 1e100) or whose claims ask for more
+/// work than `limits` allow (the network's size, grid windows, transition factors, chain
+/// pieces). Each refusal names the certificate field (or the input) and the limit.
+fn guard(
+    path: &Path,
+    cert: &Certificate,
+    net: &Network,
+    limits: &WorkLimits,
+) -> Result<(), InputError> {
+    limits.check_network(net)?;
+    let magnitude = |field: &str, x: f64| -> Result<(), InputError> {
+        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
+            Ok(())
+        } else {
+            Err(InputError::field(
+                path,
+                field,
+                None,
+                format!(
+                    "{} is beyond the magnitude limit 1e100 of every time, window and gain \
+                     (such a claim cannot be checked without overflow)",
+                    num_text(x)
+                ),
+            ))
+        }
+    };
+    let a = &cert.assumptions;
+    for (field, b) in [
+        ("assumptions.gain", &a.gain),
+        ("assumptions.window", &a.window),
+    ] {
+        magnitude(&format!("{field}.lower"), b.lower)?;
+        magnitude(&format!("{field}.upper"), b.upper)?;
+    }
+    let starts = |prefix: &str, pe: &PeClaims| -> Result<(), InputError> {
+        magnitude(&format!("{prefix}pe.mu1.start"), pe.mu1.start)?;
+        magnitude(&format!("{prefix}pe.mu2.start"), pe.mu2.start)
+    };
+    starts("", &cert.pe)?;
+    if let Some(Witness::PaperBest(w)) = cert
+        .rates
+        .paper_best
+        .as_ref()
+        .and_then(|c| c.witness.as_ref())
+    {
+        let prefix = "rates.paper_best.witness.paper_best.";
+        magnitude(&format!("{prefix}window.lower"), w.window.lower)?;
+        magnitude(&format!("{prefix}window.upper"), w.window.upper)?;
+        starts(prefix, &w.pe)?;
+    }
+    let claims = [
+        ("rates.gramian", &cert.rates.gramian),
+        ("rates.contraction", &cert.rates.contraction),
+        ("rates.periodic", &cert.rates.periodic),
+        ("rates.lyapunov", &cert.rates.lyapunov),
+    ];
+    if claims.iter().any(|(_, c)| c.is_some()) {
+        let sig = &net.signals;
+        let horizon = sig.end.enclosure - sig.times[0].enclosure;
+        let window = if a.window.lower > 0.0 && a.window.lower <= a.window.upper {
+            iv(a.window.lower, a.window.upper)
+        } else {
+            iv(0.0, 0.0) // refused as an assumption below; counts nothing here
+        };
+        let windows = if a.window.lower > 0.0 || sig.periodic {
+            grid_count_bound(sig.periodic, horizon, window)
+        } else {
+            1.0
+        };
+        limits.require(
+            "grid_windows",
+            windows,
+            path,
+            "assumptions.window",
+            &format!(
+                "the window [{}, {}] on the horizon {}",
+                num_text(a.window.lower),
+                num_text(a.window.upper),
+                num_text(horizon.sup())
+            ),
+        )?;
+        let n = net.graph.n() as f64;
+        let entries = factor_bound(sig.periodic, sig.len(), windows) * n * n;
+        limits.require(
+            "transition_entries",
+            entries,
+            path,
+            "assumptions.window",
+            &format!(
+                "the transition proofs of {} held segments, {n} nodes",
+                sig.len()
+            ),
+        )?;
+    }
+    for (name, claim) in claims {
+        if let Some(Witness::Chain(w)) = claim.as_ref().and_then(|c| c.witness.as_ref()) {
+            limits.require(
+                "chain_pieces",
+                w.pieces() as f64,
+                path,
+                &format!("{name}.witness.chain.breaks"),
+                &format!("a chain of {} pieces", w.pieces()),
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// Re-proves the exact-gramian claim: `γ` for every grid window, then `q = λ_min(Λ)γ`,

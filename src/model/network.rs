@@ -10,6 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::decimal::{parse_toml_number, DecimalError};
+use super::limits::num_text;
 use super::signals::{is_negative, load_signals, relative_band, sha256_hex};
 use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
@@ -47,6 +48,21 @@ pub struct Network {
 
 /// The file name used in errors about command-line overrides (`--gain`, `--window`, `--tree`).
 pub const COMMAND_LINE: &str = "command line";
+
+/// The largest relative band `signals.uncertainty`: `r = 1` already allows every weight from 0
+/// to twice its value; beyond it the band says nothing more about the lower end.
+pub const MAX_UNCERTAINTY: f64 = 1.0;
+
+/// Windows must be at least this fraction of the shortest hold interval (and at least
+/// [`MIN_WINDOW`]); the grid-window limit bounds the rest.
+pub const MIN_WINDOW_FRACTION: f64 = 1e-6;
+
+/// The smallest window accepted at all.
+pub const MIN_WINDOW: f64 = 1e-100;
+
+/// For periodic signals a window is at most this many periods (longer windows only repeat
+/// the period's gramian, and their integrals would lose every digit).
+pub const MAX_WINDOW_PERIODS: f64 = 1e6;
 
 /// Most nodes accepted from a count (`nodes = n`); guards against absurd allocations.
 pub const MAX_NODES: i64 = 1_000_000;
@@ -108,6 +124,17 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
     };
     let end_raw = src.required(sig.end.as_ref(), "signals.end", Some(sig_line))?;
     let end = src.number(end_raw, "signals.end")?;
+    if end.nearest.abs() > super::signals::MAX_MAGNITUDE {
+        return Err(src.field_at(
+            "signals.end",
+            end_raw.span(),
+            format!(
+                "end = {} is too large: times must be at most 1e100 in magnitude (rescale \
+                 the time axis), so that integrals and window counts stay finite",
+                src.slice(end_raw.span())
+            ),
+        ));
+    }
     let periodic = *src
         .required(sig.periodic.as_ref(), "signals.periodic", Some(sig_line))?
         .get_ref();
@@ -115,11 +142,15 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
         None => None,
         Some(u) => {
             let r = src.number(u, "signals.uncertainty")?;
-            if is_negative(&r) {
+            if is_negative(&r) || r.nearest > MAX_UNCERTAINTY {
                 return Err(src.field_at(
                     "signals.uncertainty",
                     u.span(),
-                    "the relative band must be ≥ 0",
+                    format!(
+                        "the relative band must be ≥ 0 and ≤ 1, i.e. in [0, 1] (a weight w \
+                         is then known to lie in [w(1 − r), w(1 + r)]), found {}",
+                        src.slice(u.span())
+                    ),
                 ));
             }
             Some(r)
@@ -307,12 +338,62 @@ fn check_window_at(
         ));
     }
     let sig = &net.signals;
-    if sig.periodic {
-        return Ok(());
-    }
     let Some(t0) = sig.times.first() else {
         return Ok(());
     };
+    if window.nearest > super::signals::MAX_MAGNITUDE {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the window {} is too large: at most 1e100, like every time",
+                num_text(window.nearest)
+            ),
+        ));
+    }
+    // The shortest hold interval t_{i+1} − t_i (nominal), the end included.
+    let shortest = sig
+        .times
+        .iter()
+        .map(|d| d.nearest)
+        .chain(std::iter::once(sig.end.nearest))
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let floor = (MIN_WINDOW_FRACTION * shortest).max(MIN_WINDOW);
+    if !(window.nearest >= floor) {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the window {} is too short: at least {} ({MIN_WINDOW_FRACTION:e} of the \
+                 shortest hold interval {}, and at least {MIN_WINDOW:e})",
+                num_text(window.nearest),
+                num_text(floor),
+                num_text(shortest)
+            ),
+        ));
+    }
+    if sig.periodic {
+        let period = sig.end.nearest - t0.nearest;
+        if window.nearest > MAX_WINDOW_PERIODS * period {
+            return Err(InputError::field(
+                file,
+                field,
+                line,
+                format!(
+                    "the window {} is too long: at most {MAX_WINDOW_PERIODS:e} periods \
+                     (period {}) for periodic signals",
+                    num_text(window.nearest),
+                    num_text(period)
+                ),
+            ));
+        }
+        return Ok(());
+    }
     let horizon = sig.end.enclosure - t0.enclosure;
     let longer = if window.enclosure.inf() > horizon.sup() {
         true

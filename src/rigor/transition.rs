@@ -49,6 +49,14 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// An upper bound, computed in O(1) before any work, on the number of grid windows
+    /// [`Grid::new`] builds: 1 for periodic signals, else `⌊sup(t_N − t_0) / inf T⌋` (every
+    /// full window fits the horizon); `+∞` for a window not provably positive.
+    pub fn count_bound(cum: &CumulativeIntegrals, window: Interval) -> f64 {
+        let horizon = cum.times[cum.times.len() - 1] - cum.times[0];
+        grid_count_bound(cum.period.is_some(), horizon, window)
+    }
+
     pub fn new(cum: &CumulativeIntegrals, window: Interval) -> Grid {
         let t0 = cum.times[0];
         let tn = cum.times[cum.times.len() - 1];
@@ -168,4 +176,29 @@ pub fn prove_gramian(graph: &Graph, coords: &TreeCoords, phi: &IMatrix, gamma: f
         .sub(&b.transpose().mul(&b))
         .sub(&le.mul(&le).scale(point(gamma)));
     prove_positive_definite(&m).is_ok()
+}
+
+/// [`Grid::count_bound`] from the horizon `t_N − t_0` (enclosed) alone.
+pub fn grid_count_bound(periodic: bool, horizon: Interval, window: Interval) -> f64 {
+    if periodic {
+        return 1.0;
+    }
+    if window.is_empty() || !(window.inf() > 0.0) || horizon.is_empty() {
+        return f64::INFINITY;
+    }
+    (horizon.sup() / window.inf()).floor().max(1.0)
+}
+
+/// An upper bound on the held segment factors (matrix exponentials, `n × n` each) that the
+/// transition proofs of a grid of `windows` windows over `segments` held segments compute:
+/// the intersections of the two partitions of the horizon (at most `segments + windows`, one
+/// more per window for enclosure overlap), and for periodic signals also the `segments`
+/// factors of the periodic chain.
+pub fn factor_bound(periodic: bool, segments: usize, windows: f64) -> f64 {
+    let s = segments as f64;
+    if periodic {
+        2.0 * s + 2.0
+    } else {
+        s + 2.0 * windows
+    }
 }

@@ -92,6 +92,13 @@ impl CumulativeIntegrals {
     /// widening argument holds); periodic signals wrap. Writes one enclosure per edge into `out`.
     pub fn cum_at(&self, upper: bool, x: Interval, out: &mut [Interval]) {
         let cum = if upper { &self.cum_hi } else { &self.cum_lo };
+        if x.is_empty() || !x.inf().is_finite() || !x.sup().is_finite() {
+            // No finite time: nothing finite is known (true, and useless).
+            out.iter_mut()
+                .take(self.edges)
+                .for_each(|o| *o = Interval::ENTIRE);
+            return;
+        }
         let n = self.segments();
         let (t0, tn) = (self.nominal_times[0], self.nominal_times[n]);
         let mut x = x;
@@ -155,16 +162,27 @@ impl CumulativeIntegrals {
         let mut b = vec![point(0.0); m];
         let mut c = vec![point(0.0); m];
         let mut d = vec![point(0.0); m];
-        let lo_end = point(s.inf()) + point(t.inf());
-        let hi_end = point(s.sup()) + point(t.sup());
-        self.cum_at(false, point(lo_end.inf()), &mut a);
-        self.cum_at(false, point(s.sup()), &mut b);
-        self.cum_at(true, point(hi_end.sup()), &mut c);
-        self.cum_at(true, point(s.inf()), &mut d);
+        // A bound that is not finite (or overflows when T is added) gives the enclosure
+        // (−∞, ∞) in `cum_at`, never a panic.
+        let lo_end = finite_point(s.inf()) + finite_point(t.inf());
+        let hi_end = finite_point(s.sup()) + finite_point(t.sup());
+        self.cum_at(false, finite_point(lo_end.inf()), &mut a);
+        self.cum_at(false, finite_point(s.sup()), &mut b);
+        self.cum_at(true, finite_point(hi_end.sup()), &mut c);
+        self.cum_at(true, finite_point(s.inf()), &mut d);
         for e in 0..m {
             let lo = (a[e] - b[e]).inf().max(0.0);
             let hi = (c[e] - d[e]).sup().max(lo);
             out[e] = iv(lo, hi);
         }
+    }
+}
+
+/// `[x, x]` for a finite `x`, the whole line otherwise.
+fn finite_point(x: f64) -> Interval {
+    if x.is_finite() {
+        point(x)
+    } else {
+        Interval::ENTIRE
     }
 }
