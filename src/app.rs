@@ -14,7 +14,7 @@ use crate::model::limits::num_text;
 use crate::model::network::{
     check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
 };
-use crate::model::{load_network, InputError, Network, WorkLimits};
+use crate::model::{load_network_with, InputError, Network, WorkLimits};
 use crate::optimize::lyapunov::{lyapunov_sdp, LyapunovResult};
 use crate::optimize::mu1::{mu1_program, Mu1Result};
 use crate::optimize::SolverSettings;
@@ -70,7 +70,7 @@ pub struct Certified {
 
 /// Loads the network, applies overrides, analyses, and builds the certificate.
 pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
-    let mut net = load_network(&args.network)?;
+    let mut net = load_network_with(&args.network, &args.limits)?;
     let limits = &args.limits;
     limits.check_network(&net)?;
     if let Some(out) = &args.out {
@@ -460,7 +460,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
     let show = enabled(args.quiet);
     // Validate the arguments against the network before the (possibly long) certification.
     let until = parse_override(&args.until, "--until")?.nearest;
-    let net = load_network(&args.network)?;
+    let net = load_network_with(&args.network, &args.limits)?;
     let n = net.graph.n();
     let x0 = sim::parse_state(&args.x0, n, "--x0")?;
     let y0 = match &args.y0 {

@@ -460,9 +460,9 @@ fn limit_grid_windows_raised_by_flag() {
 fn limit_network_size_names_the_field() {
     let net = write("network_size", false, "4", "", CSV);
     for (spec, phrase) in [
-        ("nodes=2", "field `nodes`: 3 nodes"),
-        ("edges=2", "field `edges`: 3 edges"),
-        ("samples=3", "w.csv: 4 samples"),
+        ("nodes=2", "field `nodes`: the network has 3 nodes"),
+        ("edges=2", "field `edges`: the network has 3 edges"),
+        ("samples=3", "w.csv:5: more than 3 samples"),
         ("window_starts=11", "window starts"),
         ("transition_entries=20", "transition entries"),
         (
@@ -684,4 +684,55 @@ fn certify_out_atomic_no_partial_file() {
         &["--window"],
     );
     assert_eq!(std::fs::read(&out).unwrap(), before);
+}
+
+#[test]
+fn limit_samples_refused_while_parsing() {
+    // 200 001 rows with the default limit of 50 000: refused at the first row beyond it.
+    let mut csv = String::from("t,e1,e2,e3\n");
+    for i in 0..200_001 {
+        csv.push_str(&format!("{i},1,0,0.5\n"));
+    }
+    let net = write("samples_parse", false, "300000", "", &csv);
+    let e = fast("certify", || app::certify(&certify_args(&net))).unwrap_err();
+    assert_eq!(
+        e.location,
+        Location::Line {
+            line: 50_002,
+            column: None
+        },
+        "{e}"
+    );
+    assert!(e.message.contains("more than 50000 samples"), "{e}");
+    certify_refused(&net, &[], &["w.csv:50002", "--limit samples=N"]);
+}
+
+#[test]
+fn limit_nodes_default_refuses_a_count_of_1000() {
+    // A path of 1000 nodes (connected, so only the limit refuses it).
+    let mut edges = String::from("[");
+    for i in 1..1000 {
+        edges.push_str(&format!("[\"{i}\", \"{}\"], ", i + 1));
+    }
+    edges.push(']');
+    let net = write("nodes_1000", false, "4", "", CSV);
+    let text = NET
+        .replace("{END}", "4")
+        .replace("{PERIODIC}", "false")
+        .replace("{EXTRA}", "")
+        .replace("nodes = [\"a\", \"b\", \"c\"]", "nodes = 1000")
+        .replace("[[\"a\", \"b\"], [\"b\", \"c\"], [\"c\", \"a\"]]", &edges);
+    std::fs::write(&net, text).unwrap();
+    let e = fast("certify", || app::certify(&certify_args(&net))).unwrap_err();
+    assert_eq!(field_of(&e), "nodes", "{e}");
+    assert!(
+        e.message.contains("1000 nodes") && e.message.contains("limit 200"),
+        "{e}"
+    );
+    // Raised, the next limit in line speaks (the CSV names e1..e3 only): no panic, exit 2.
+    certify_refused(
+        &net,
+        &["--limit", "nodes=1000", "--limit", "edges=1000"],
+        &["w.csv"],
+    );
 }

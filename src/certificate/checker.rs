@@ -156,7 +156,7 @@ pub fn check_certificate_with(path: &Path, limits: &WorkLimits) -> Result<CheckR
     if !inputs_ok {
         return Ok(report(c));
     }
-    let net = model::load_network(&network_path)?;
+    let net = model::load_network_with(&network_path, limits)?;
     guard(path, &cert, &net, limits)?;
     // The bytes the model was parsed from must be the certified ones (network and the signals
     // file it names): this closes both a re-pointed `signals.file` and a change between reads.

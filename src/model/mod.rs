@@ -15,6 +15,6 @@ pub use decimal::{parse_decimal, Decimal};
 pub use error::{InputError, Location};
 pub use graph::{Edge, Graph};
 pub use limits::WorkLimits;
-pub use network::{load_network, CertifySection, InputFile, Network};
+pub use network::{load_network, load_network_with, CertifySection, InputFile, Network};
 pub use signals::{Hold, Signals};
 pub use tree::TreeCoords;

@@ -11,7 +11,8 @@ use toml::Spanned;
 
 use super::decimal::{parse_toml_number, DecimalError};
 use super::limits::num_text;
-use super::signals::{is_negative, load_signals, relative_band, sha256_hex};
+use super::limits::WorkLimits;
+use super::signals::{is_negative, load_signals_limited, relative_band, sha256_hex};
 use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
 /// The optional `[certify]` section.
@@ -77,6 +78,17 @@ pub const MAX_NODES: i64 = 1_000_000;
 /// this is not a guess. Every other refusal is an [`InputError`] naming the file and the line
 /// or field; this function never panics on bad input.
 pub fn load_network(path: &Path) -> Result<Network, InputError> {
+    load(path, None)
+}
+
+/// [`load_network`] within `limits`: a network with more nodes or edges than the limits is
+/// refused once its graph is read (naming the field `nodes` or `edges` and its line), and the
+/// signals file is refused at its first row beyond the `samples` limit, before it is stored.
+pub fn load_network_with(path: &Path, limits: &WorkLimits) -> Result<Network, InputError> {
+    load(path, Some(limits))
+}
+
+fn load(path: &Path, limits: Option<&WorkLimits>) -> Result<Network, InputError> {
     let bytes = std::fs::read(path)
         .map_err(|e| InputError::file(path, format!("cannot read the network file: {e}")))?;
     let net_sha = sha256_hex(&bytes);
@@ -100,6 +112,21 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
     check_gain_at(&gain, path, "gain", Some(src.line_of(gain_raw.span())))?;
 
     let graph = src.graph(raw.nodes.as_ref(), raw.edges.as_ref())?;
+    if let Some(l) = limits {
+        for (name, count, span) in [
+            ("nodes", graph.n(), raw.nodes.as_ref().map(|x| x.span())),
+            ("edges", graph.m(), raw.edges.as_ref().map(|x| x.span())),
+        ] {
+            l.allow(name, count as f64).map_err(|e| {
+                InputError::field(
+                    path,
+                    name,
+                    span.map(|s| src.line_of(s)),
+                    format!("the network has {count} {name}: {e}"),
+                )
+            })?;
+        }
+    }
 
     let sig_raw = src.required(raw.signals.as_ref(), "signals", None)?;
     let sig_line = src.line_of(sig_raw.span());
@@ -161,7 +188,8 @@ pub fn load_network(path: &Path) -> Result<Network, InputError> {
     let folder = path.parent().unwrap_or(Path::new(""));
     let resolved = folder.join(&written);
     let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
-    let (samples, sig_sha) = load_signals(&resolved, &edge_names)?;
+    let max_samples = limits.map_or(u64::MAX, |l| l.samples);
+    let (samples, sig_sha) = load_signals_limited(&resolved, &edge_names, max_samples)?;
     let file_name = resolved.display().to_string();
 
     if let (Some(u), true) = (&sig.uncertainty, samples.banded) {

@@ -67,9 +67,19 @@ pub struct Samples {
 /// Reads the signals CSV at `file` exactly once and parses it (see [`parse_samples`]).
 /// Returns the samples and the lower-case hex SHA-256 of the bytes read.
 pub fn load_signals(file: &Path, edges: &[String]) -> Result<(Samples, String), InputError> {
+    load_signals_limited(file, edges, u64::MAX)
+}
+
+/// [`load_signals`] refusing more than `max_samples` rows (the `samples` work limit) while
+/// parsing, before they are stored.
+pub fn load_signals_limited(
+    file: &Path,
+    edges: &[String],
+    max_samples: u64,
+) -> Result<(Samples, String), InputError> {
     let bytes = std::fs::read(file)
         .map_err(|e| InputError::file(file, format!("cannot read the signals file: {e}")))?;
-    let samples = parse_samples(file, &bytes, edges)?;
+    let samples = parse_samples_limited(file, &bytes, edges, max_samples)?;
     Ok((samples, sha256_hex(&bytes)))
 }
 
@@ -91,6 +101,17 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// `t` strictly increasing *as enclosures* (`inf t_{i+1} > sup t_i`), `lo ≤ hi`. At least one
 /// sample. Blank lines are skipped. Errors name the line (and the column by its header name).
 pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samples, InputError> {
+    parse_samples_limited(file, bytes, edges, u64::MAX)
+}
+
+/// [`parse_samples`], refusing a row beyond the first `max_samples` (exit 2, naming its line
+/// and the limit `samples`) before it is stored.
+pub fn parse_samples_limited(
+    file: &Path,
+    bytes: &[u8],
+    edges: &[String],
+    max_samples: u64,
+) -> Result<Samples, InputError> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -144,6 +165,17 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
         let line = lines.of(&rec, header_line + out.times.len() + 1);
         if rec.len() == 1 && rec.get(0).is_some_and(|c| c.is_empty()) {
             continue; // a line holding only blanks
+        }
+        if out.times.len() as u64 >= max_samples {
+            return Err(InputError::line(
+                file,
+                line,
+                None,
+                format!(
+                    "more than {max_samples} samples, the limit samples; raise it with \
+                     --limit samples=N if this work is really wanted"
+                ),
+            ));
         }
         if rec.len() != names.len() {
             return Err(InputError::line(
