@@ -143,14 +143,14 @@ fn checker_window_upper_1e308_no_panic() {
     let (text, code) = fast("check", || app::check(std::slice::from_ref(&cert)));
     assert_eq!(code, exit::BAD_INPUT, "{text}");
     assert!(
-        text.contains("assumptions.window.upper") && text.contains("1e100"),
+        text.contains("assumptions.window.upper") && text.contains("1e101"),
         "{text}"
     );
     // Binary: the same, no panic.
     check_refused(
         &cert,
         &[],
-        &["assumptions.window.upper", "1.797e308", "1e100"],
+        &["assumptions.window.upper", "1.797e308", "1e101"],
     );
 }
 
@@ -162,7 +162,7 @@ fn checker_mu_window_start_1e308_no_panic() {
     assert_eq!(code, exit::OK, "the unedited certificate holds");
     for (key, x) in [("mu1", 1.797e308), ("mu2", -1.797e308)] {
         edit_json(&cert, |v| v["pe"][key]["start"] = json!(x));
-        check_refused(&cert, &[], &[&format!("pe.{key}.start"), "1e100"]);
+        check_refused(&cert, &[], &[&format!("pe.{key}.start"), "1e101"]);
         edit_json(&cert, |v| v["pe"][key]["start"] = json!(0.0));
     }
 }
@@ -735,4 +735,48 @@ fn limit_nodes_default_refuses_a_count_of_1000() {
         &["--limit", "nodes=1000", "--limit", "edges=1000"],
         &["w.csv"],
     );
+}
+
+/// At every magnitude limit at once (times ±1e100, a weight 1e100, gain 1e100, window 1e100),
+/// `certify` finishes promptly (the float Schur iteration on an unbounded monodromy used to
+/// spin forever at gain 1e100) and writes a certificate its own checker reads (exit 0 or 1,
+/// never 2: enclosure ends one ulp above 1e100 are within the certificate's magnitudes).
+#[test]
+fn certify_at_the_magnitude_limits_is_checkable() {
+    let csv = "t,e1,e2,e3\n-1e100,1,0,0.5\n0,0,1,0.5\n5e99,1e100,1,0\n";
+    for periodic in [true, false] {
+        let net = write(
+            &format!("extremes_{periodic}"),
+            periodic,
+            "1e100",
+            "[certify]\nwindow = 1e100",
+            csv,
+        );
+        let text = std::fs::read_to_string(&net)
+            .unwrap()
+            .replace("gain = 1.0", "gain = 1e100");
+        std::fs::write(&net, text).unwrap();
+        let out = net.parent().unwrap().join("c.json");
+        let (code, stdout, stderr) = run(&[
+            "certify",
+            "-q",
+            net.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, exit::OK, "{stdout}{stderr}");
+        let (code, stdout, _) = run(&["check", out.to_str().unwrap()]);
+        assert!(code == exit::OK || code == exit::REFUSED, "{stdout}");
+    }
+}
+
+#[test]
+fn spectral_radius_of_a_nan_matrix_returns() {
+    use nalgebra::DMatrix;
+    use pecert::bounds::float::spectral_radius;
+    let m = DMatrix::from_row_slice(2, 2, &[f64::NAN, 1.0, 0.0, 0.5]);
+    assert!(fast("spectral radius", || spectral_radius(&m)).is_nan());
+    // And an ordinary one is right: the rotation by 90° scaled by 1/2 has ρ = 1/2.
+    let r = DMatrix::from_row_slice(2, 2, &[0.0, -0.5, 0.5, 0.0]);
+    assert!((spectral_radius(&r) - 0.5).abs() < 1e-15);
 }

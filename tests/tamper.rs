@@ -725,7 +725,7 @@ fn several_certificates_worst_outcome_wins() {
 // --- a hostile witness must not hang the checker -------------------------------------------
 
 /// A periodic certificate's witness start may be any real number up to the magnitude limit
-/// 1e100 (beyond it the certificate is refused, exit 2), and `pecert check` must answer in
+/// 1e101 (beyond it the certificate is refused, exit 2), and `pecert check` must answer in
 /// bounded time. `CumulativeIntegrals::cum_at` once brought a start into the first
 /// period by subtracting τ per loop iteration (`start = 1e300` never terminated); it now
 /// reduces in one step and answers unbounded for starts beyond 2⁴⁰ periods.
@@ -752,7 +752,7 @@ fn huge_witness_start_is_answered_promptly() {
         }
         std::thread::sleep(std::time::Duration::from_millis(100));
     };
-    // A window start beyond the magnitude limit 1e100 of every time is refused as bad input
+    // A window start beyond the magnitude limit 1e101 of a certificate is refused as bad input
     // before any proof (tests/limits.rs checks the message).
     assert_eq!(status.code(), Some(2), "{status}");
 }

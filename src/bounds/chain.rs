@@ -368,11 +368,7 @@ fn dominant_directions(
 /// `ln ρ(∏_j A_j e^{−log_mu_j})`, the product formed with scalar renormalisation.
 fn log_spectral_radius(am: &[DMatrix<f64>], log_mu: &[f64]) -> Option<f64> {
     let (c, acc) = scaled_monodromy(am, log_mu)?;
-    let sigma = c
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let sigma = super::float::spectral_radius(&c);
     (sigma > 0.0 && sigma.is_finite()).then(|| sigma.ln() + acc)
 }
 

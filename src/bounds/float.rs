@@ -4,6 +4,25 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
+/// The spectral radius of a float matrix by the real Schur form, with a bounded number of QR
+/// iterations; `NaN` when an entry is not finite or the iteration does not converge (nalgebra's
+/// `complex_eigenvalues` iterates without bound and never returns on a matrix with NaN
+/// entries, e.g. the midpoint of an unbounded enclosure at gain 1e100).
+pub fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    if !m.iter().all(|x| x.is_finite()) {
+        return f64::NAN;
+    }
+    let max_iter = 1_000 + 100 * m.nrows();
+    match nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, max_iter) {
+        Some(s) => s
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max),
+        None => f64::NAN,
+    }
+}
+
 /// Solves `P = Q + MᵀPM` by Smith's doubling (`ρ(M) < 1`): `P = Σ_k (Mᵀ)^k Q M^k`.
 pub fn stein(m: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let mut p = q.clone();

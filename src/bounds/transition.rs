@@ -238,12 +238,7 @@ pub fn euclidean_contraction(
 /// The Floquet rate `−ln ρ(M_τ|₁⊥)/τ` in floating point (an estimate, not a bound), from the
 /// monodromy on `1⊥` (see [`on_disagreement`]).
 pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
-    let m = a.mid();
-    let rho = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let rho = super::float::spectral_radius(&a.mid());
     -rho.ln() / period.mid()
 }
 
@@ -253,11 +248,7 @@ pub fn floquet_estimate(a: &IMatrix, period: Interval) -> f64 {
 pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<ContractionRate> {
     let am = a.mid();
     let n1 = am.nrows();
-    let spectral = am
-        .complex_eigenvalues()
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max);
+    let spectral = super::float::spectral_radius(&am);
     if !(spectral > 0.0 && spectral < 1.0) {
         return None;
     }

@@ -11,7 +11,6 @@ use inari::Interval;
 use sha2::{Digest, Sha256};
 
 use crate::model::limits::num_text;
-use crate::model::signals::MAX_MAGNITUDE;
 use crate::model::{self, InputError, Network, TreeCoords, WorkLimits};
 use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
@@ -304,8 +303,14 @@ pub fn check_certificate_with(path: &Path, limits: &WorkLimits) -> Result<CheckR
     Ok(report(c))
 }
 
-/// Refuses, before any proof starts, a certificate whose numbers lie beyond the magnitudes
-/// the inputs may have (times, windows and gains at most 1e100) or whose claims ask for more
+/// The largest magnitude of a time, window or gain in a certificate: ten times that of the
+/// inputs (1e100), since numbers derived from the inputs — enclosure ends one ulp above a
+/// decimal, window starts `t − T`, the `paper_best` window `2τ` — may exceed it by a few
+/// times; sums of two such numbers stay far from overflow.
+pub const CERT_MAGNITUDE: f64 = 1e101;
+
+/// Refuses, before any proof starts, a certificate whose numbers lie beyond
+/// [`CERT_MAGNITUDE`] or whose claims ask for more
 /// work than `limits` allow (the network's size, grid windows, transition factors, chain
 /// pieces). Each refusal names the certificate field (or the input) and the limit.
 fn guard(
@@ -316,7 +321,7 @@ fn guard(
 ) -> Result<(), InputError> {
     limits.check_network(net)?;
     let magnitude = |field: &str, x: f64| -> Result<(), InputError> {
-        if x.is_finite() && x.abs() <= MAX_MAGNITUDE {
+        if x.is_finite() && x.abs() <= CERT_MAGNITUDE {
             Ok(())
         } else {
             Err(InputError::field(
@@ -324,8 +329,9 @@ fn guard(
                 field,
                 None,
                 format!(
-                    "{} is beyond the magnitude limit 1e100 of every time, window and gain \
-                     (such a claim cannot be checked without overflow)",
+                    "{} is beyond the magnitude limit 1e101 of a certificate's times, windows \
+                     and gains (ten times that of the inputs; such a claim cannot be checked \
+                     without overflow)",
                     num_text(x)
                 ),
             ))

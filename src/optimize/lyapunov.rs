@@ -131,12 +131,7 @@ pub fn lyapunov_sdp(
     let af: Vec<DMatrix<f64>> = a.iter().map(|x| x.mid()).collect();
     let spectral = af
         .iter()
-        .map(|x| {
-            x.complex_eigenvalues()
-                .iter()
-                .map(|z| z.norm())
-                .fold(0.0, f64::max)
-        })
+        .map(crate::bounds::float::spectral_radius)
         .fold(0.0, f64::max);
     let hi0 = euclidean.map_or(0.999_999, |e| e.rho);
     if !(spectral > 0.0 && spectral < hi0) {
