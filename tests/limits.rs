@@ -780,3 +780,22 @@ fn spectral_radius_of_a_nan_matrix_returns() {
     let r = DMatrix::from_row_slice(2, 2, &[0.0, -0.5, 0.5, 0.0]);
     assert!((spectral_radius(&r) - 0.5).abs() < 1e-15);
 }
+
+#[test]
+fn limit_certificate_bytes_refused_before_parsing() {
+    let net = write("certificate_bytes", false, "4", "", CSV);
+    let cert = certificate(&net);
+    let size = std::fs::metadata(&cert).unwrap().len();
+    check_refused(
+        &cert,
+        &["--limit", &format!("certificate_bytes={}", size - 1)],
+        &["cert.json", "larger than", "--limit certificate_bytes=N"],
+    );
+    let (code, stdout, _) = run(&[
+        "check",
+        cert.to_str().unwrap(),
+        "--limit",
+        &format!("certificate_bytes={size}"),
+    ]);
+    assert_eq!(code, exit::OK, "{stdout}");
+}

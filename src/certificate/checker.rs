@@ -104,8 +104,7 @@ pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
 /// Reads and re-proves the certificate at `path`. Work beyond `limits` is refused before it
 /// starts (exit 2, naming the field of the certificate or the input and the limit).
 pub fn check_certificate_with(path: &Path, limits: &WorkLimits) -> Result<CheckReport, CheckError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::file(path, format!("cannot read certificate: {e}")))?;
+    let text = read_bounded(path, limits.certificate_bytes)?;
     let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
         InputError::line(
             path,
@@ -370,13 +369,10 @@ fn guard(
     if claims.iter().any(|(_, c)| c.is_some()) {
         let sig = &net.signals;
         let horizon = sig.end.enclosure - sig.times[0].enclosure;
-        let window = if a.window.lower > 0.0 && a.window.lower <= a.window.upper {
-            iv(a.window.lower, a.window.upper)
-        } else {
-            iv(0.0, 0.0) // refused as an assumption below; counts nothing here
-        };
-        let windows = if a.window.lower > 0.0 || sig.periodic {
-            grid_count_bound(sig.periodic, horizon, window)
+        // A window that is not a positive interval is refused as an assumption (exit 1)
+        // before any transition is built: it counts nothing here.
+        let windows = if a.window.lower > 0.0 && a.window.lower <= a.window.upper {
+            grid_count_bound(sig.periodic, horizon, iv(a.window.lower, a.window.upper))
         } else {
             1.0
         };
@@ -417,6 +413,33 @@ fn guard(
         }
     }
     Ok(())
+}
+
+/// The certificate's text, refusing a file larger than `max` bytes (the limit
+/// `certificate_bytes`) before more than `max + 1` bytes are read.
+fn read_bounded(path: &Path, max: u64) -> Result<String, InputError> {
+    use std::io::Read as _;
+    let cannot =
+        |e: std::io::Error| InputError::file(path, format!("cannot read certificate: {e}"));
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(cannot)?
+        .take(max.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > max {
+        let e = limits_exceeded_bytes(max);
+        return Err(InputError::file(path, e));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| cannot(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
+}
+
+fn limits_exceeded_bytes(max: u64) -> String {
+    format!(
+        "the certificate is larger than {max} bytes, the limit certificate_bytes; raise it \
+         with --limit certificate_bytes=N if this work is really wanted"
+    )
 }
 
 /// Re-proves the exact-gramian claim: `γ` for every grid window, then `q = λ_min(Λ)γ`,

@@ -22,7 +22,7 @@ pub struct LimitInfo {
 }
 
 /// Every limit, in the order of the README table.
-pub const LIMITS: [LimitInfo; 9] = [
+pub const LIMITS: [LimitInfo; 10] = [
     LimitInfo {
         name: "nodes",
         default: 200,
@@ -70,6 +70,12 @@ pub const LIMITS: [LimitInfo; 9] = [
                  (N + 1)",
     },
     LimitInfo {
+        name: "certificate_bytes",
+        default: 100_000_000,
+        bounds: "size of a certificate file read by check (its witnesses: metrics of \
+                 (n−1)² numbers, one per chain piece)",
+    },
+    LimitInfo {
         name: "trace_entries",
         default: 20_000_000,
         bounds: "values a simulation records: held segments up to --until times n (320 MB \
@@ -88,6 +94,7 @@ pub struct WorkLimits {
     pub transition_entries: u64,
     pub chain_pieces: u64,
     pub paper_best_pairs: u64,
+    pub certificate_bytes: u64,
     pub trace_entries: u64,
 }
 
@@ -108,6 +115,7 @@ impl Default for WorkLimits {
             transition_entries: d("transition_entries"),
             chain_pieces: d("chain_pieces"),
             paper_best_pairs: d("paper_best_pairs"),
+            certificate_bytes: d("certificate_bytes"),
             trace_entries: d("trace_entries"),
         }
     }
@@ -169,6 +177,7 @@ impl WorkLimits {
             "transition_entries" => self.transition_entries,
             "chain_pieces" => self.chain_pieces,
             "paper_best_pairs" => self.paper_best_pairs,
+            "certificate_bytes" => self.certificate_bytes,
             "trace_entries" => self.trace_entries,
             _ => return None,
         })
@@ -184,6 +193,7 @@ impl WorkLimits {
             "transition_entries" => &mut self.transition_entries,
             "chain_pieces" => &mut self.chain_pieces,
             "paper_best_pairs" => &mut self.paper_best_pairs,
+            "certificate_bytes" => &mut self.certificate_bytes,
             "trace_entries" => &mut self.trace_entries,
             _ => return None,
         })
