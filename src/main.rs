@@ -42,6 +42,10 @@ enum Command {
         /// Also run the Clarabel programs (μ₁ program, Lyapunov SDP) and prove their answers.
         #[arg(long)]
         optimize: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress spinner.
         #[arg(long, short)]
         quiet: bool,
@@ -61,6 +65,10 @@ enum Command {
         /// Largest file read, in bytes (each certificate and each input it names).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
         max_input_bytes: Option<u64>,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
     Simulate {
@@ -87,6 +95,10 @@ enum Command {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -113,6 +125,10 @@ enum Command {
         /// Also run the Clarabel programs at every gain (adds the Lyapunov SDP's rate).
         #[arg(long)]
         optimize: bool,
+        /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
+        /// the limits and their defaults are listed in the README).
+        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -139,9 +155,14 @@ fn main() -> ExitCode {
             tree,
             out,
             optimize,
+            limit,
             quiet,
             max_input_bytes,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = CertifyArgs {
                 network,
                 gain,
@@ -150,6 +171,7 @@ fn main() -> ExitCode {
                 out: out.clone(),
                 optimize,
                 max_input_bytes,
+                limits,
             };
             // Shown only on a terminal and only once the work takes a noticeable time.
             let mut spinner = Spinner::new("certifying", enabled(quiet));
@@ -159,16 +181,13 @@ fn main() -> ExitCode {
                 Ok(c) => {
                     print!("{}", app::certify_report(&c));
                     match &out {
-                        Some(path) => match write_json(path, &c.certificate) {
+                        Some(path) => match app::write_certificate(path, &c) {
                             Ok(()) => {
                                 println!("certificate written to {}", path.display());
                                 exit::OK
                             }
                             Err(e) => {
-                                eprintln!(
-                                    "pecert: {}: cannot write certificate: {e}",
-                                    path.display()
-                                );
+                                eprintln!("pecert: {e}");
                                 exit::BAD_INPUT
                             }
                         },
@@ -188,21 +207,29 @@ fn main() -> ExitCode {
             certificates,
             allow_inputs,
             max_input_bytes,
-        } => match pecert::model::Confinement::new(&allow_inputs) {
-            Ok(confinement) => {
-                let policy = pecert::model::InputPolicy {
-                    max_bytes: max_input_bytes.unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
-                    confinement: Some(confinement),
-                };
-                let (text, code) = app::check(&certificates, &policy);
-                print!("{text}");
-                code
+            limit,
+        } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
+            match pecert::model::Confinement::new(&allow_inputs) {
+                Ok(confinement) => {
+                    let policy = pecert::model::InputPolicy {
+                        max_bytes: max_input_bytes
+                            .unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
+                        confinement: Some(confinement),
+                    };
+                    let (text, code) = app::check(&certificates, &policy, &limits);
+                    print!("{text}");
+                    code
+                }
+                Err(e) => {
+                    eprintln!("pecert: {e}");
+                    exit::BAD_INPUT
+                }
             }
-            Err(e) => {
-                eprintln!("pecert: {e}");
-                exit::BAD_INPUT
-            }
-        },
+        }
         Command::Simulate {
             network,
             x0,
@@ -212,9 +239,14 @@ fn main() -> ExitCode {
             plot,
             csv,
             json,
+            limit,
             quiet,
             max_input_bytes,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = app::SimulateArgs {
                 network,
                 x0,
@@ -225,6 +257,7 @@ fn main() -> ExitCode {
                 csv,
                 quiet,
                 max_input_bytes,
+                limits,
             };
             match app::simulate(&args) {
                 Ok(s) => {
@@ -257,9 +290,14 @@ fn main() -> ExitCode {
             plot,
             json,
             optimize,
+            limit,
             quiet,
             max_input_bytes,
         } => {
+            let limits = match limits_or_exit(&limit) {
+                Ok(l) => l,
+                Err(code) => return ExitCode::from(code as u8),
+            };
             let args = app::CompareArgs {
                 network,
                 gains: Some(gains),
@@ -268,6 +306,7 @@ fn main() -> ExitCode {
                 optimize,
                 quiet,
                 max_input_bytes,
+                limits,
             };
             match app::compare(&args) {
                 Ok(c) => {
@@ -326,16 +365,10 @@ fn main() -> ExitCode {
     ExitCode::from(code as u8)
 }
 
-fn write_json(
-    path: &std::path::Path,
-    cert: &pecert::certificate::Certificate,
-) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir)?;
-        }
-    }
-    let mut text = serde_json::to_string_pretty(cert).map_err(std::io::Error::other)?;
-    text.push('\n');
-    std::fs::write(path, text)
+/// The work limits of `--limit NAME=VALUE` flags, or the exit code 2 after printing why.
+fn limits_or_exit(specs: &[String]) -> Result<pecert::model::WorkLimits, i32> {
+    pecert::model::WorkLimits::from_specs(specs).map_err(|e| {
+        eprintln!("pecert: {e}");
+        exit::BAD_INPUT
+    })
 }

@@ -57,10 +57,10 @@ const SCHUR_MAX_ITER: usize = 10_000;
 /// real Schur decomposition with a bounded number of iterations on the matrix scaled to unit
 /// largest entry. `None` when it does not converge or the matrix is not finite.
 pub fn spectral_radius(m: &DMatrix<f64>) -> Option<f64> {
-    let s = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    if !s.is_finite() {
+    if !m.iter().all(|x| x.is_finite()) {
         return None;
     }
+    let s = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     if s == 0.0 {
         return Some(0.0);
     }

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use inari::Interval;
 use sha2::{Digest, Sha256};
 
-use crate::model::{self, InputError, InputPolicy, Network, TreeCoords};
+use crate::model::limits::num_text;
+use crate::model::{self, InputError, InputPolicy, Network, TreeCoords, WorkLimits};
 use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use crate::rigor::chain::verify_chain;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
@@ -22,8 +23,8 @@ use crate::rigor::pe::{
 use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
 use crate::rigor::transition::{
-    euclidean_metric, on_disagreement, prove_gramian, prove_gramian_centred, prove_sandwich,
-    prove_step, prove_step_centred, window_transition, Grid,
+    euclidean_metric, factor_bound, grid_count_bound, on_disagreement, prove_gramian,
+    prove_gramian_centred, prove_sandwich, prove_step, prove_step_centred, window_transition, Grid,
 };
 use crate::rigor::window::CumulativeIntegrals;
 
@@ -101,23 +102,34 @@ const PARSED_CLAIM: &str = "inputs parsed are the certified ones";
 const PARSED_REFUSAL: &str = "the network file names a signals file, or was read with bytes, \
                               other than the certificate's inputs";
 
-/// Reads and re-proves the certificate at `path` under the default [`InputPolicy`]: the size
-/// cap [`model::DEFAULT_MAX_INPUT_BYTES`] on every file, no folder rule for the inputs (the
-/// `check` command confines them; see [`check_certificate_with`]).
+/// Reads and re-proves the certificate at `path` under the default [`InputPolicy`] (the size
+/// cap [`model::DEFAULT_MAX_INPUT_BYTES`] on every file, no folder rule for the inputs: the
+/// `check` command confines them) and the default [`WorkLimits`]; see
+/// [`check_certificate_with`].
 pub fn check_certificate(path: &Path) -> Result<CheckReport, CheckError> {
-    check_certificate_with(path, &InputPolicy::default())
+    check_certificate_with(path, &InputPolicy::default(), &WorkLimits::default())
 }
 
 /// Reads and re-proves the certificate at `path`. Every file is read with
 /// [`model::read_input`] (regular files of at most `policy.max_bytes`); each input the
 /// certificate names must be admitted by `policy.confinement` before it is read, and is hashed
 /// before anything parses it: a file whose SHA-256 is not the certificate's is never parsed
-/// (so none of its text reaches a message).
+/// (so none of its text reaches a message). Work beyond `limits` is refused before it starts
+/// (exit 2, naming the field of the certificate or the input and the limit).
 pub fn check_certificate_with(
     path: &Path,
     policy: &InputPolicy,
+    limits: &WorkLimits,
 ) -> Result<CheckReport, CheckError> {
-    let bytes = model::read_input(path, "certificate", policy.max_bytes)?;
+    if let Ok(md) = std::fs::metadata(path) {
+        if md.is_file() && md.len() > limits.certificate_bytes {
+            return Err(
+                InputError::file(path, limits_exceeded_bytes(limits.certificate_bytes)).into(),
+            );
+        }
+    }
+    let cap = policy.max_bytes.min(limits.certificate_bytes);
+    let bytes = model::read_input(path, "certificate", cap)?;
     let text = String::from_utf8(bytes)
         .map_err(|_| InputError::file(path, "cannot read certificate: it is not valid UTF-8"))?;
     let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
@@ -187,23 +199,27 @@ pub fn check_certificate_with(
     // The model is parsed only from certified bytes: each file load_network reads (the
     // network file, then the signals file it names) is admitted, read and hashed here first.
     let mut uncertified = false;
-    let loaded = model::load_network_from(&network_path, &mut |p, role| {
-        if let Some(confinement) = &policy.confinement {
-            confinement.admit(p, &p.to_string_lossy())?;
-        }
-        let bytes = model::read_input(p, role.noun(), policy.max_bytes)?;
-        let digest = hex(&Sha256::digest(&bytes));
-        if cert
-            .inputs
-            .iter()
-            .any(|i| i.role == role.as_str() && i.sha256 == digest)
-        {
-            Ok(bytes)
-        } else {
-            uncertified = true;
-            Err(InputError::file(p, "not a certified input"))
-        }
-    });
+    let loaded = model::load_network_from(
+        &network_path,
+        &mut |p, role| {
+            if let Some(confinement) = &policy.confinement {
+                confinement.admit(p, &p.to_string_lossy())?;
+            }
+            let bytes = model::read_input(p, role.noun(), policy.max_bytes)?;
+            let digest = hex(&Sha256::digest(&bytes));
+            if cert
+                .inputs
+                .iter()
+                .any(|i| i.role == role.as_str() && i.sha256 == digest)
+            {
+                Ok(bytes)
+            } else {
+                uncertified = true;
+                Err(InputError::file(p, "not a certified input"))
+            }
+        },
+        Some(limits),
+    );
     let net = match loaded {
         Ok(net) => net,
         Err(_) if uncertified => {
@@ -212,6 +228,7 @@ pub fn check_certificate_with(
         }
         Err(e) => return Err(e.into()),
     };
+    guard(path, &cert, &net, limits)?;
     // The bytes the model was parsed from must be the certified ones (network and the signals
     // file it names): this closes both a re-pointed `signals.file` and a change between reads.
     let parsed_ok = net
@@ -372,6 +389,128 @@ pub fn check_certificate_with(
         }
     }
     Ok(report(c))
+}
+
+/// The largest magnitude of a time, window or gain in a certificate: ten times that of the
+/// inputs (1e100), since numbers derived from the inputs — enclosure ends one ulp above a
+/// decimal, window starts `t − T`, the `paper_best` window `2τ` — may exceed it by a few
+/// times; sums of two such numbers stay far from overflow.
+pub const CERT_MAGNITUDE: f64 = 1e101;
+
+/// Refuses, before any proof starts, a certificate whose numbers lie beyond
+/// [`CERT_MAGNITUDE`] or whose claims ask for more
+/// work than `limits` allow (the network's size, grid windows, transition factors, chain
+/// pieces). Each refusal names the certificate field (or the input) and the limit.
+fn guard(
+    path: &Path,
+    cert: &Certificate,
+    net: &Network,
+    limits: &WorkLimits,
+) -> Result<(), InputError> {
+    limits.check_network(net)?;
+    let magnitude = |field: &str, x: f64| -> Result<(), InputError> {
+        if x.is_finite() && x.abs() <= CERT_MAGNITUDE {
+            Ok(())
+        } else {
+            Err(InputError::field(
+                path,
+                field,
+                None,
+                format!(
+                    "{} is beyond the magnitude limit 1e101 of a certificate's times, windows \
+                     and gains (ten times that of the inputs; such a claim cannot be checked \
+                     without overflow)",
+                    num_text(x)
+                ),
+            ))
+        }
+    };
+    let a = &cert.assumptions;
+    for (field, b) in [
+        ("assumptions.gain", &a.gain),
+        ("assumptions.window", &a.window),
+    ] {
+        magnitude(&format!("{field}.lower"), b.lower)?;
+        magnitude(&format!("{field}.upper"), b.upper)?;
+    }
+    let starts = |prefix: &str, pe: &PeClaims| -> Result<(), InputError> {
+        magnitude(&format!("{prefix}pe.mu1.start"), pe.mu1.start)?;
+        magnitude(&format!("{prefix}pe.mu2.start"), pe.mu2.start)
+    };
+    starts("", &cert.pe)?;
+    if let Some(Witness::PaperBest(w)) = cert
+        .rates
+        .paper_best
+        .as_ref()
+        .and_then(|c| c.witness.as_ref())
+    {
+        let prefix = "rates.paper_best.witness.paper_best.";
+        magnitude(&format!("{prefix}window.lower"), w.window.lower)?;
+        magnitude(&format!("{prefix}window.upper"), w.window.upper)?;
+        starts(prefix, &w.pe)?;
+    }
+    let claims = [
+        ("rates.gramian", &cert.rates.gramian),
+        ("rates.contraction", &cert.rates.contraction),
+        ("rates.periodic", &cert.rates.periodic),
+        ("rates.lyapunov", &cert.rates.lyapunov),
+    ];
+    if claims.iter().any(|(_, c)| c.is_some()) {
+        let sig = &net.signals;
+        let horizon = sig.end.enclosure - sig.times[0].enclosure;
+        // A window that is not a positive interval is refused as an assumption (exit 1)
+        // before any transition is built: it counts nothing here.
+        let windows = if a.window.lower > 0.0 && a.window.lower <= a.window.upper {
+            grid_count_bound(sig.periodic, horizon, iv(a.window.lower, a.window.upper))
+        } else {
+            1.0
+        };
+        limits.require(
+            "grid_windows",
+            windows,
+            path,
+            "assumptions.window",
+            &format!(
+                "the window [{}, {}] on the horizon {}",
+                num_text(a.window.lower),
+                num_text(a.window.upper),
+                num_text(horizon.sup())
+            ),
+        )?;
+        let n = net.graph.n() as f64;
+        let entries = factor_bound(sig.periodic, sig.len(), windows) * n * n;
+        limits.require(
+            "transition_entries",
+            entries,
+            path,
+            "assumptions.window",
+            &format!(
+                "the transition proofs of {} held segments, {n} nodes",
+                sig.len()
+            ),
+        )?;
+    }
+    for (name, claim) in claims {
+        if let Some(Witness::Chain(w)) = claim.as_ref().and_then(|c| c.witness.as_ref()) {
+            limits.require(
+                "chain_pieces",
+                w.pieces() as f64,
+                path,
+                &format!("{name}.witness.chain.breaks"),
+                &format!("a chain of {} pieces", w.pieces()),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The certificate's text, refusing a file larger than `max` bytes (the limit
+/// `certificate_bytes`) before more than `max + 1` bytes are read.
+fn limits_exceeded_bytes(max: u64) -> String {
+    format!(
+        "the certificate is larger than {max} bytes, the limit certificate_bytes; raise it \
+         with --limit certificate_bytes=N if this work is really wanted"
+    )
 }
 
 /// Re-proves the exact-gramian claim: `γ` for every grid window, then `q = λ_min(Λ)γ`,

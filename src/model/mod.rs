@@ -6,6 +6,7 @@ pub mod decimal;
 pub mod error;
 pub mod fixture;
 pub mod graph;
+pub mod limits;
 pub mod network;
 pub mod read;
 pub mod signals;
@@ -14,6 +15,7 @@ pub mod tree;
 pub use decimal::{parse_decimal, Decimal};
 pub use error::{excerpt, list_excerpt, InputError, Location};
 pub use graph::{Edge, Graph};
+pub use limits::WorkLimits;
 pub use network::{
     load_network, load_network_from, load_network_limited, CertifySection, InputFile, Network,
 };

@@ -10,8 +10,9 @@ use toml::Spanned;
 
 use super::decimal::{parse_toml_number, DecimalError};
 use super::error::{excerpt, list_excerpt};
+use super::limits::{num_text, WorkLimits};
 use super::read::{read_input, InputRole, ReadInput, DEFAULT_MAX_INPUT_BYTES};
-use super::signals::{is_negative, parse_samples, relative_band, sha256_hex};
+use super::signals::{is_negative, parse_samples_limited, relative_band, sha256_hex};
 use super::{parse_decimal, Decimal, Edge, Graph, Hold, InputError, Signals};
 
 /// The optional `[certify]` section.
@@ -49,6 +50,21 @@ pub struct Network {
 /// The file name used in errors about command-line overrides (`--gain`, `--window`, `--tree`).
 pub const COMMAND_LINE: &str = "command line";
 
+/// The largest relative band `signals.uncertainty`: `r = 1` already allows every weight from 0
+/// to twice its value; beyond it the band says nothing more about the lower end.
+pub const MAX_UNCERTAINTY: f64 = 1.0;
+
+/// Windows must be at least this fraction of the shortest hold interval (and at least
+/// [`MIN_WINDOW`]); the grid-window limit bounds the rest.
+pub const MIN_WINDOW_FRACTION: f64 = 1e-6;
+
+/// The smallest window accepted at all.
+pub const MIN_WINDOW: f64 = 1e-100;
+
+/// For periodic signals a window is at most this many periods (longer windows only repeat
+/// the period's gramian, and their integrals would lose every digit).
+pub const MAX_WINDOW_PERIODS: f64 = 1e6;
+
 /// Most nodes accepted from a count (`nodes = n`); guards against absurd allocations.
 pub const MAX_NODES: i64 = 1_000_000;
 
@@ -65,18 +81,33 @@ pub const MAX_NODES: i64 = 1_000_000;
 /// Files are read with [`read_input`] (regular files only) under the default size cap
 /// [`DEFAULT_MAX_INPUT_BYTES`].
 pub fn load_network(path: &Path) -> Result<Network, InputError> {
-    load_network_limited(path, DEFAULT_MAX_INPUT_BYTES)
+    load_network_limited(path, DEFAULT_MAX_INPUT_BYTES, None)
 }
 
-/// [`load_network`] with a size cap of `max_bytes` on each file (`--max-input-bytes`).
-pub fn load_network_limited(path: &Path, max_bytes: u64) -> Result<Network, InputError> {
-    load_network_from(path, &mut |p, role| read_input(p, role.noun(), max_bytes))
+/// [`load_network`] with a size cap of `max_bytes` on each file (`--max-input-bytes`) and,
+/// if given, within `limits`: a network with more nodes or edges than the limits is refused
+/// once its graph is read (naming the field `nodes` or `edges` and its line), and the signals
+/// file is refused at its first row beyond the `samples` limit, before it is stored.
+pub fn load_network_limited(
+    path: &Path,
+    max_bytes: u64,
+    limits: Option<&WorkLimits>,
+) -> Result<Network, InputError> {
+    load_network_from(
+        path,
+        &mut |p, role| read_input(p, role.noun(), max_bytes),
+        limits,
+    )
 }
 
-/// [`load_network`] with the files' bytes from `read` (called with the network file's path,
-/// then with the signals file's path resolved against the network file's folder). A refusal
-/// by `read` is returned as it is, and nothing read is parsed after it.
-pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Network, InputError> {
+/// [`load_network_limited`] with the files' bytes from `read` (called with the network file's
+/// path, then with the signals file's path resolved against the network file's folder). A
+/// refusal by `read` is returned as it is, and nothing read is parsed after it.
+pub fn load_network_from(
+    path: &Path,
+    read: &mut ReadInput<'_>,
+    limits: Option<&WorkLimits>,
+) -> Result<Network, InputError> {
     let bytes = read(path, InputRole::Network)?;
     let net_sha = sha256_hex(&bytes);
     let text = std::str::from_utf8(&bytes).map_err(|e| {
@@ -99,6 +130,21 @@ pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Networ
     check_gain_at(&gain, path, "gain", Some(src.line_of(gain_raw.span())))?;
 
     let graph = src.graph(raw.nodes.as_ref(), raw.edges.as_ref())?;
+    if let Some(l) = limits {
+        for (name, count, span) in [
+            ("nodes", graph.n(), raw.nodes.as_ref().map(|x| x.span())),
+            ("edges", graph.m(), raw.edges.as_ref().map(|x| x.span())),
+        ] {
+            l.allow(name, count as f64).map_err(|e| {
+                InputError::field(
+                    path,
+                    name,
+                    span.map(|s| src.line_of(s)),
+                    format!("the network has {count} {name}: {e}"),
+                )
+            })?;
+        }
+    }
 
     let sig_raw = src.required(raw.signals.as_ref(), "signals", None)?;
     let sig_line = src.line_of(sig_raw.span());
@@ -123,6 +169,17 @@ pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Networ
     };
     let end_raw = src.required(sig.end.as_ref(), "signals.end", Some(sig_line))?;
     let end = src.number(end_raw, "signals.end")?;
+    if end.nearest.abs() > super::signals::MAX_MAGNITUDE {
+        return Err(src.field_at(
+            "signals.end",
+            end_raw.span(),
+            format!(
+                "end = {} is too large: times must be at most 1e100 in magnitude (rescale \
+                 the time axis), so that integrals and window counts stay finite",
+                excerpt(src.slice(end_raw.span()))
+            ),
+        ));
+    }
     let periodic = *src
         .required(sig.periodic.as_ref(), "signals.periodic", Some(sig_line))?
         .get_ref();
@@ -130,11 +187,15 @@ pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Networ
         None => None,
         Some(u) => {
             let r = src.number(u, "signals.uncertainty")?;
-            if is_negative(&r) {
+            if is_negative(&r) || r.nearest > MAX_UNCERTAINTY {
                 return Err(src.field_at(
                     "signals.uncertainty",
                     u.span(),
-                    "the relative band must be ≥ 0",
+                    format!(
+                        "the relative band must be ≥ 0 and ≤ 1, i.e. in [0, 1] (a weight w \
+                         is then known to lie in [w(1 − r), w(1 + r)]), found {}",
+                        excerpt(src.slice(u.span()))
+                    ),
                 ));
             }
             Some(r)
@@ -146,7 +207,8 @@ pub fn load_network_from(path: &Path, read: &mut ReadInput<'_>) -> Result<Networ
     let resolved = folder.join(&written);
     let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
     let sig_bytes = read(&resolved, InputRole::Signals)?;
-    let samples = parse_samples(&resolved, &sig_bytes, &edge_names)?;
+    let max_samples = limits.map_or(u64::MAX, |l| l.samples);
+    let samples = parse_samples_limited(&resolved, &sig_bytes, &edge_names, max_samples)?;
     let sig_sha = sha256_hex(&sig_bytes);
     drop(sig_bytes);
     let file_name = resolved.display().to_string();
@@ -321,12 +383,62 @@ fn check_window_at(
         ));
     }
     let sig = &net.signals;
-    if sig.periodic {
-        return Ok(());
-    }
     let Some(t0) = sig.times.first() else {
         return Ok(());
     };
+    if window.nearest > super::signals::MAX_MAGNITUDE {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the window {} is too large: at most 1e100, like every time",
+                num_text(window.nearest)
+            ),
+        ));
+    }
+    // The shortest hold interval t_{i+1} − t_i (nominal), the end included.
+    let shortest = sig
+        .times
+        .iter()
+        .map(|d| d.nearest)
+        .chain(std::iter::once(sig.end.nearest))
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let floor = (MIN_WINDOW_FRACTION * shortest).max(MIN_WINDOW);
+    if !(window.nearest >= floor) {
+        return Err(InputError::field(
+            file,
+            field,
+            line,
+            format!(
+                "the window {} is too short: at least {} ({MIN_WINDOW_FRACTION:e} of the \
+                 shortest hold interval {}, and at least {MIN_WINDOW:e})",
+                num_text(window.nearest),
+                num_text(floor),
+                num_text(shortest)
+            ),
+        ));
+    }
+    if sig.periodic {
+        let period = sig.end.nearest - t0.nearest;
+        if window.nearest > MAX_WINDOW_PERIODS * period {
+            return Err(InputError::field(
+                file,
+                field,
+                line,
+                format!(
+                    "the window {} is too long: at most {MAX_WINDOW_PERIODS:e} periods \
+                     (period {}) for periodic signals",
+                    num_text(window.nearest),
+                    num_text(period)
+                ),
+            ));
+        }
+        return Ok(());
+    }
     let horizon = sig.end.enclosure - t0.enclosure;
     let longer = if window.enclosure.inf() > horizon.sup() {
         true

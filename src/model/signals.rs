@@ -83,6 +83,17 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// `t` strictly increasing *as enclosures* (`inf t_{i+1} > sup t_i`), `lo ≤ hi`. At least one
 /// sample. Blank lines are skipped. Errors name the line (and the column by its header name).
 pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samples, InputError> {
+    parse_samples_limited(file, bytes, edges, u64::MAX)
+}
+
+/// [`parse_samples`], refusing a row beyond the first `max_samples` (exit 2, naming its line
+/// and the limit `samples`) before it is stored.
+pub fn parse_samples_limited(
+    file: &Path,
+    bytes: &[u8],
+    edges: &[String],
+    max_samples: u64,
+) -> Result<Samples, InputError> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -136,6 +147,17 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
         let line = lines.of(&rec, header_line + out.times.len() + 1);
         if rec.len() == 1 && rec.get(0).is_some_and(|c| c.is_empty()) {
             continue; // a line holding only blanks
+        }
+        if out.times.len() as u64 >= max_samples {
+            return Err(InputError::line(
+                file,
+                line,
+                None,
+                format!(
+                    "more than {max_samples} samples, the limit samples; raise it with \
+                     --limit samples=N if this work is really wanted"
+                ),
+            ));
         }
         if rec.len() != names.len() {
             return Err(InputError::line(
