@@ -176,3 +176,130 @@ pub fn temp(tag: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     d
 }
+
+// ---------------------------------------------------------------------------------------------
+// Property-based and mutation suites (tests/prop_*.rs): case counts, the binary with a time and
+// memory limit, and certify with `--out` semantics.
+
+/// Number of cases for a property test: `default` in CI, or `PECERT_PROPTEST_CASES / divisor`
+/// (at least 1) when that variable is set — the long run (README, "Long tests"):
+/// the three input-fuzz tests use divisor 3, each fixed certificate base 100 (the further
+/// random bases 200), the random networks 1000, so `PECERT_PROPTEST_CASES=1000000` means
+/// 10⁶ fuzzed inputs, at least 10⁴ certificate mutants and 10³ random networks.
+pub fn cases(default: u32, divisor: u32) -> u32 {
+    match std::env::var("PECERT_PROPTEST_CASES") {
+        Ok(v) => {
+            let n: u64 = v.trim().parse().unwrap_or_else(|_| {
+                panic!("PECERT_PROPTEST_CASES must be a whole number, not `{v}`")
+            });
+            ((n / divisor as u64).max(1)).min(u32::MAX as u64) as u32
+        }
+        Err(_) => default,
+    }
+}
+
+/// A proptest config with a fixed seed (deterministic CI run), `cases` cases, no failure
+/// persistence files and a bounded shrink.
+pub fn prop_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 200,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        ..proptest::test_runner::Config::default()
+    }
+}
+
+/// A deterministic proptest runner (fixed seed) for `cases` cases.
+pub fn prop_runner(cases: u32) -> proptest::test_runner::TestRunner {
+    let seed = [0x5eu8; 32];
+    proptest::test_runner::TestRunner::new_with_rng(
+        prop_config(cases),
+        proptest::test_runner::TestRng::from_seed(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+            &seed,
+        ),
+    )
+}
+
+/// What the `pecert` binary did.
+#[derive(Debug)]
+pub struct Run {
+    /// Exit code; `None` when killed (time limit, memory limit, signal).
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+    pub timed_out: bool,
+}
+
+/// Runs the `pecert` binary with `args`, killed after `limit`; on Unix under a 2 GiB address
+/// space limit (`ulimit -v`), so a runaway allocation fails fast instead of exhausting the
+/// machine (Rust's allocation failure then aborts: no exit code, reported as a failure).
+pub fn run_bin(args: &[&std::ffi::OsStr], limit: std::time::Duration) -> Run {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let bin = env!("CARGO_BIN_EXE_pecert");
+    let mut cmd = if cfg!(unix) {
+        let mut c = Command::new("sh");
+        c.arg("-c")
+            .arg("ulimit -v 2097152 2>/dev/null; exec \"$0\" \"$@\"")
+            .arg(bin);
+        c
+    } else {
+        Command::new(bin)
+    };
+    let mut child = cmd
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run the pecert binary");
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let t_out = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+    let t_err = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let start = std::time::Instant::now();
+    let (code, timed_out) = loop {
+        if let Some(status) = child.try_wait().expect("wait for pecert") {
+            break (status.code(), false);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break (None, true);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    };
+    Run {
+        code,
+        stdout: t_out.join().unwrap(),
+        stderr: t_err.join().unwrap(),
+        timed_out,
+    }
+}
+
+/// `pecert certify NET --out OUT` done in-process (the library's `certify` with `out`, then
+/// the certificate written as the binary writes it: pretty JSON and a newline). Panics on an
+/// input error (the callers give valid inputs).
+pub fn certify_out(network: &Path, out: &Path, optimize: bool) -> pecert::certificate::Certificate {
+    let c = pecert::app::certify(&pecert::app::CertifyArgs {
+        network: network.to_path_buf(),
+        out: Some(out.to_path_buf()),
+        optimize,
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("certify {}: {e}", network.display()));
+    let mut text = serde_json::to_string_pretty(&c.certificate).unwrap();
+    text.push('\n');
+    std::fs::write(out, text).unwrap();
+    c.certificate
+}
