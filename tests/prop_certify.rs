@@ -236,7 +236,7 @@ fn certify_and_check(case: &Case, k: u64) -> Result<(), TestCaseError> {
 
 #[test]
 fn random_networks_certify_and_check() {
-    let n = cases(24, 1000);
+    let n = cases(40, 1000);
     let mut runner = prop_runner(n);
     let k = std::sync::atomic::AtomicU64::new(0);
     runner

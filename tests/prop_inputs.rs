@@ -418,9 +418,13 @@ fn judge(dir: &Path, network: &[u8], weights: &[u8], target: Target) -> Result<(
     let located = match &e.location {
         Location::Line { .. } | Location::Field { .. } => true,
         // A whole-file error is only right when the file cannot be read at all (a missing
-        // or unreadable file has no line) or has no content to point into.
+        // or unreadable file has no line), has no content to point into, or a whole-file
+        // property fails (no window fits the horizon).
         Location::File => {
-            text.contains("cannot read") || e.message.contains("empty") || e.message.contains("no ")
+            text.contains("cannot read")
+                || e.message.starts_with("the file is empty")
+                || e.message.starts_with("no samples")
+                || e.message.starts_with("no window fits the horizon")
         }
     };
     prop_assert!(

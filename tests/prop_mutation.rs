@@ -53,6 +53,35 @@ const PENDING: &[(&str, &str, &str, &str)] = &[
     // Issue E, defect 2 (a window upper bound or μ start of 1.797e308 panics the checker) is
     // not listed: every such mutant of these bases runs and is refused on this branch.
     //
+    // Issue E, defect 3 (runaways): a window upper end of 1e300 or 1.797e308 on periodic
+    // signals makes the checker run without bound on some bases (random-4: killed after
+    // 60 s); on the others it is refused at once. Fixed by the limits helper (a bounded
+    // number of window starts / grid windows, refused beyond the limit). Pending mutants run
+    // under a 10 s limit.
+    (
+        "*",
+        "/assumptions/window/upper",
+        "huge",
+        "E3: window upper 1e300 runs away",
+    ),
+    (
+        "*",
+        "/assumptions/window/upper",
+        "max",
+        "E3: window upper 1.797e308 runs away",
+    ),
+    (
+        "*",
+        "*/paper_best/window/upper",
+        "huge",
+        "E3: window upper 1e300 runs away",
+    ),
+    (
+        "*",
+        "*/paper_best/window/upper",
+        "max",
+        "E3: window upper 1.797e308 runs away",
+    ),
     // Issue E, defect 5: with an uncertainty band the writer's μ₁ lower end (and μ₂ upper
     // end) backs off further than needed, so a raised μ₁.lower / lowered μ₂.upper is a
     // stronger claim that is still true and proved — accepted. Fixed by the band-tightness
@@ -654,7 +683,7 @@ fn base_from(name: &str, dir: &Path, network: &Path, optimize: bool) -> Base {
         json,
         edges,
     };
-    let r = check(&base.cert);
+    let r = check(&base.cert, 60);
     assert_eq!(
         r.code,
         Some(0),
@@ -687,10 +716,10 @@ fn random_base(seed: u64) -> Base {
     base_from(&format!("random-{seed}"), &dir, &path, seed % 3 == 0)
 }
 
-fn check(cert: &Path) -> common::Run {
+fn check(cert: &Path, limit_s: u64) -> common::Run {
     run_bin(
         &[OsStr::new("check"), cert.as_os_str()],
-        Duration::from_secs(60),
+        Duration::from_secs(limit_s),
     )
 }
 
@@ -739,7 +768,8 @@ fn run_mutant(b: &Base, k: usize, path: &str, m: &Mut, t: &mut Tally) {
     }
     let file = b.cert.with_file_name(format!("mutant-{k}.json"));
     std::fs::write(&file, serde_json::to_string_pretty(&v).unwrap() + "\n").unwrap();
-    let r = check(&file);
+    let is_pending = pending(&b.name, &c, &name).is_some();
+    let r = check(&file, if is_pending { 10 } else { 60 });
     let _ = std::fs::remove_file(&file);
     t.run += 1;
     let (expect, why) = expectation(path, m, &old);
@@ -749,7 +779,7 @@ fn run_mutant(b: &Base, k: usize, path: &str, m: &Mut, t: &mut Tally) {
         .filter_map(|l| l.trim_start().strip_prefix("REFUSED  "))
         .collect();
     let verdict = match (r.code, r.timed_out) {
-        (_, true) => Err("ran out of time (60 s)".to_string()),
+        (_, true) => Err("ran out of time".to_string()),
         (Some(101), _) => Err(format!("panicked: {}", r.stderr.trim())),
         (None, _) => Err(format!(
             "killed (memory limit or signal): {}",
