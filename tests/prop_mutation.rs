@@ -9,7 +9,7 @@
 //! 101 = a panic), under a time and a memory limit.
 //!
 //! CI runs a fixed-seed sample of the mutants of every base; `PECERT_PROPTEST_CASES=N` runs
-//! N/100 mutants of each fixed base (all of them, about 1 100 to 3 200, when N/100 exceeds
+//! N/100 mutants of each fixed base (all of them, about 1 000 to 3 200, when N/100 exceeds
 //! their number) and N/200 mutants of further random bases (README, "Long tests").
 
 mod common;
