@@ -142,6 +142,17 @@ fn toml_syntax_error_has_line_and_column() {
     assert_eq!(line_col(&e), (9, 7));
 }
 
+/// A file ending in `key =` gets a message with words, not an empty one (found by the input
+/// fuzz of tests/prop_inputs.rs).
+#[test]
+fn toml_error_without_words_gets_a_message() {
+    let net = format!("{}\nextra =", NET.trim_end());
+    let (path, e) = refused("toml_error_without_words_gets_a_message", &net, CSV);
+    assert_eq!(e.file, path);
+    assert!(!e.message.trim().is_empty(), "{e}");
+    assert!(matches!(e.location, Location::Line { .. }), "{e}");
+}
+
 #[test]
 fn toml_unterminated_array() {
     let net = NET.replace("\"d\"]\nedges", "\"d\"\nedges");

@@ -32,7 +32,7 @@ const HANG_LIMIT_S: u64 = 8;
 // the midpoint of the band's monodromy enclosure. Fix: bound the eigenvalue iteration
 // (`Schur::try_new(m, eps, max_niter)`, no claim when it fails) and skip non-finite
 // midpoints. While `true`, a certify that runs out of time is counted, not failed.
-const PENDING_SCHUR_HANG: bool = true;
+const PENDING_SCHUR_HANG: bool = false;
 static HANGS: AtomicUsize = AtomicUsize::new(0);
 
 /// A random network and how to certify it.

@@ -28,7 +28,7 @@ use pecert::model::error::Location;
 // a window ≥ 1e100 on periodic inputs, or `uncertainty = 1e10` — there is no magnitude limit
 // on times, `end`, the window or the band yet. Fixed by the limits helper; then set
 // `PENDING_MAGNITUDES` to `false` and these values join the pools of those fields.
-const PENDING_MAGNITUDES: bool = true;
+const PENDING_MAGNITUDES: bool = false;
 
 // NEW (found by this suite): a TOML syntax error whose `toml` message is empty — e.g. a
 // network file that ends in `edges =` — is reported as `network.toml:4:8: ` with no words
@@ -36,7 +36,7 @@ const PENDING_MAGNITUDES: bool = true;
 // a description ("invalid TOML: expected a value") when the message is empty; then set this
 // to `false`. While `true`, an empty message is tolerated only for a located network-file
 // syntax error.
-const PENDING_EMPTY_TOML_MESSAGE: bool = true;
+const PENDING_EMPTY_TOML_MESSAGE: bool = false;
 
 /// Values out of range for times, `end`, `window` and `uncertainty` (see above).
 const MAGNITUDES: &[&str] = &[

@@ -35,87 +35,21 @@ use common::{cases, certify_out, run_bin, temp, Draw, Net};
 // Each entry: (path glob, mutation-name glob, defect). Globs: `*` matches any run of
 // characters.
 const PENDING: &[(&str, &str, &str, &str)] = &[
-    // Issue E, defect 1: the statement texts of the rate claims and `window_starts` are not
-    // compared by the checker, so an edited text is accepted. Fixed by the helper that
-    // rebuilds every text in the checker.
-    (
-        "*",
-        "/rates/*/statement",
-        "*",
-        "E1: rate statement texts are not compared",
-    ),
-    (
-        "*",
-        "/assumptions/window_starts",
-        "*",
-        "E1: assumptions.window_starts is not compared",
-    ),
-    // Issue E, defect 2 (a window upper bound or μ start of 1.797e308 panics the checker) is
-    // not listed: every such mutant of these bases runs and is refused on this branch.
-    //
-    // Issue E, defect 3 (runaways): a window upper end of 1e300 or 1.797e308 on periodic
-    // signals makes the checker run without bound on some bases (random-4: killed after
-    // 60 s); on the others it is refused at once. Fixed by the limits helper (a bounded
-    // number of window starts / grid windows, refused beyond the limit). Pending mutants run
-    // under a 10 s limit.
-    (
-        "*",
-        "/assumptions/window/upper",
-        "huge",
-        "E3: window upper 1e300 runs away",
-    ),
-    (
-        "*",
-        "/assumptions/window/upper",
-        "max",
-        "E3: window upper 1.797e308 runs away",
-    ),
-    (
-        "*",
-        "*/paper_best/window/upper",
-        "huge",
-        "E3: window upper 1e300 runs away",
-    ),
-    (
-        "*",
-        "*/paper_best/window/upper",
-        "max",
-        "E3: window upper 1.797e308 runs away",
-    ),
-    // Issue E, defect 5: with an uncertainty band the writer's μ₁ lower end (and μ₂ upper
-    // end) backs off further than needed, so a raised μ₁.lower / lowered μ₂.upper is a
-    // stronger claim that is still true and proved — accepted. Fixed by the band-tightness
-    // helper (the random bases are the banded ones).
+    // Not a defect, a limit of the oracle: with an uncertainty band the writer's μ₁ lower end
+    // (μ₂ upper end) comes from a bisection that stops at a 1e-9 relative gap, so a μ₁.lower
+    // raised (μ₂.upper lowered) by 1e-9 relative can still be true and proved — the checker
+    // rightly accepts a true claim. A move of 1e-3 must still be refused (not listed).
     (
         "random-*",
         "*/pe/mu1/lower",
-        "up-*",
-        "E5: banded μ₁ lower end not tight",
+        "up-1e-9",
+        "stronger but still true: the banded μ₁ bisection stops at 1e-9",
     ),
     (
         "random-*",
         "*/pe/mu2/upper",
-        "down-*",
-        "E5: banded μ₂ upper end not tight",
-    ),
-    // Issue E, defect 6: the single-metric witness P (rates.lyapunov, a product-form
-    // rates.periodic) is never checked for symmetry; a one-sided edit of an off-diagonal
-    // entry is accepted. Interval Cholesky's mirror intersection is only valid for symmetric
-    // members. Fix: require P = Pᵀ exactly in `contraction_refusal`.
-    (
-        "*",
-        "/rates/*/witness/contraction/metric/*",
-        "*",
-        "E6: single metric P not checked for symmetry",
-    ),
-    // NEW (found by this suite): the certificate's `name` is not compared with the network
-    // file's `name`, so a certificate can claim to be about another network. Fix: compare
-    // `cert.name` with `net.name` next to the assumptions (one claim line).
-    (
-        "*",
-        "/name",
-        "*",
-        "NEW: certificate name is not compared with the network's",
+        "down-1e-9",
+        "stronger but still true: the banded μ₂ bisection stops at 1e-9",
     ),
 ];
 
@@ -123,11 +57,7 @@ const PENDING: &[(&str, &str, &str, &str)] = &[
 /// bound), which a test cannot contain cheaply. Issue E, defect 3 (resource limits) — the
 /// limits helper bounds this work; the coordinator then removes this entry and the mutants
 /// join the run (refusal expected: a grid of 1e300 windows is beyond any limit).
-const SKIP_RUNAWAY: &[(&str, &str, &str)] = &[
-    // A window shrunk below 1e-3 of its value multiplies the grid windows / breakpoints.
-    ("/assumptions/window/*", "tiny", "E3: tiny window runs away"),
-    ("*/paper_best/window/*", "tiny", "E3: tiny window runs away"),
-];
+const SKIP_RUNAWAY: &[(&str, &str, &str)] = &[];
 
 fn glob(pat: &str, s: &str) -> bool {
     let parts: Vec<&str> = pat.split('*').collect();

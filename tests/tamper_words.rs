@@ -240,3 +240,16 @@ fn silent_window_note_is_rebuilt_and_a_changed_one_refused() {
     let report = check_edited(&out, |v| v["notes"] = json!([]));
     refused(&report, "words:", "the notes must be exactly");
 }
+
+/// The certificate's `name` says which network it is about (found by the mutation suite).
+#[test]
+fn certificate_name_of_another_network_is_refused() {
+    let report = tampered("name", "paper-4-agents", |v| {
+        set(v, "/name", json!("switching"))
+    });
+    refused(
+        &report,
+        "inputs parsed are the certified ones",
+        "name `switching`",
+    );
+}

@@ -240,10 +240,19 @@ pub fn check_certificate_with(
                 .iter()
                 .any(|i| i.role == role && i.sha256 == f.sha256)
         });
-    if !c.push(
-        PARSED_CLAIM.to_string(),
-        (!parsed_ok).then(|| PARSED_REFUSAL.to_string()),
-    ) {
+    // The certificate's `name` is a word about which network it is: the network file's.
+    let refusal = if !parsed_ok {
+        Some(PARSED_REFUSAL.to_string())
+    } else {
+        (cert.name != net.name).then(|| {
+            format!(
+                "the certificate's name `{}` is not the network file's name `{}`",
+                model::excerpt(&cert.name),
+                model::excerpt(&net.name)
+            )
+        })
+    };
+    if !c.push(PARSED_CLAIM.to_string(), refusal) {
         return Ok(report(c));
     }
     let a = &cert.assumptions;

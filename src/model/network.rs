@@ -670,7 +670,11 @@ impl<'a> Source<'a> {
     }
 
     fn toml_error(&self, e: &toml::de::Error) -> InputError {
-        let msg = e.message().trim().replace('\n', "; ");
+        let mut msg = e.message().trim().replace('\n', "; ");
+        if msg.is_empty() {
+            // The toml crate gives some syntax errors no words (e.g. a file ending in `k =`).
+            msg = "invalid TOML here: expected a value, a key or a table header".to_string();
+        }
         match e.span() {
             Some(span) => {
                 let (line, column) = self.line_col(span.start);

@@ -235,6 +235,8 @@ pub struct Run {
 /// Runs the `pecert` binary with `args`, killed after `limit`; on Unix under a 2 GiB address
 /// space limit (`ulimit -v`), so a runaway allocation fails fast instead of exhausting the
 /// machine (Rust's allocation failure then aborts: no exit code, reported as a failure).
+/// It runs in the temporary folder, where the tests' networks and certificates are, so
+/// `check` admits the inputs they name (the working directory's tree).
 pub fn run_bin(args: &[&std::ffi::OsStr], limit: std::time::Duration) -> Run {
     use std::io::Read;
     use std::process::{Command, Stdio};
@@ -250,6 +252,7 @@ pub fn run_bin(args: &[&std::ffi::OsStr], limit: std::time::Duration) -> Run {
     };
     let mut child = cmd
         .args(args)
+        .current_dir(std::env::temp_dir())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
