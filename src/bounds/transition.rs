@@ -61,6 +61,9 @@ pub struct TransitionRates {
     pub chain: Option<ChainRate>,
     /// Floquet rate estimate (periodic signals).
     pub floquet: Option<f64>,
+    /// Why each transition rate that applies was not proved, in words with the numbers that
+    /// decided it (floating-point estimates, labelled so): `(claim, reason)`.
+    pub unproved: Vec<(&'static str, String)>,
 }
 
 /// A proved periodic chain (see [`crate::rigor::chain`]).
@@ -176,6 +179,16 @@ pub fn transition_rates(
         .chain(chain.as_ref().map(|c| c.rate.inf()))
         .fold(0.0, f64::max);
     let floquet = floquet.filter(|&f| f.is_finite() && f > 0.0 && f >= proved * (1.0 - 1e-6));
+    let mut unproved = Vec::new();
+    if gramian.is_none() {
+        unproved.push(("gramian", gramian_unproved(net, paper, &phi)));
+    }
+    if contraction.is_none() {
+        unproved.push(("contraction", contraction_unproved(&a)));
+    }
+    if cum.period.is_some() && periodic.is_none() && chain.is_none() {
+        unproved.push(("periodic", periodic_unproved(&a[0])));
+    }
     TransitionRates {
         windows: grid.starts.len(),
         gramian,
@@ -183,6 +196,108 @@ pub fn transition_rates(
         periodic,
         chain,
         floquet,
+        unproved,
+    }
+}
+
+/// The float Euclidean norm on `1⊥` of a window map `a` (coordinates of [`on_disagreement`]).
+fn euclidean_norm_estimate(a: &IMatrix) -> f64 {
+    let am = a.mid();
+    let g0 = euclidean_metric(am.nrows() + 1).mid();
+    generalized_max(&(am.transpose() * &g0 * &am), &g0).sqrt()
+}
+
+/// Why `rates.contraction` was not proved: the worst grid window's float factor, and whether
+/// it fails to contract at all or its enclosure is too wide for the margin.
+fn contraction_unproved(a: &[IMatrix]) -> String {
+    let Some((j, est)) = a
+        .iter()
+        .map(euclidean_norm_estimate)
+        .enumerate()
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+    else {
+        return "no grid window".to_string();
+    };
+    if !(est < 1.0 - 1e-12) {
+        format!(
+            "grid window {j} does not contract δ in the Euclidean norm (‖A_{j}‖₂ ≈ {est:.6} in \
+             floating point): nothing to prove"
+        )
+    } else {
+        let w = a[j].max_width();
+        let why = if !w.is_finite() {
+            "its enclosure is not finite (the held factors overflow at this gain)".to_string()
+        } else if w >= est {
+            format!(
+                "its enclosure is {w:.1e} wide (largest entry), wider than the contraction it \
+                 should resolve: the precision floor (the periodic chain goes past it)"
+            )
+        } else {
+            format!(
+                "its enclosure is {w:.1e} wide (largest entry) against a margin 1 − ρ² ≈ {:.1e}",
+                1.0 - est * est
+            )
+        };
+        format!(
+            "ρ²G₀ − AᵀG₀A ≻ 0 was not proved for any ρ < 1 in grid window {j}, which contracts \
+             δ by ≈ {est:.3e} (floating point): {why}"
+        )
+    }
+}
+
+/// `w` as a width in words: its value, or "not finite".
+fn width_words(w: f64) -> String {
+    if w.is_finite() {
+        format!("{w:.1e} wide")
+    } else {
+        "not finite (the held factors overflow at this gain)".to_string()
+    }
+}
+
+/// Why `rates.periodic` was not proved (neither the single-metric nor the chain proof).
+fn periodic_unproved(a: &IMatrix) -> String {
+    match super::float::spectral_radius(&a.mid()) {
+        None => "the monodromy's spectral radius could not be computed in floating point \
+                 (enclosure not finite, or the Schur iteration did not converge)"
+            .to_string(),
+        Some(s) if !(s < 1.0) => {
+            format!("the monodromy does not contract (spectral radius ≈ {s:.6} in floating point)")
+        }
+        Some(s) => format!(
+            "the monodromy contracts (spectral radius ≈ {s:.3e} in floating point), but \
+             AᵀPA ≺ ρ²P was not proved for its Stein metric (enclosure {}), nor any periodic \
+             chain of pieces",
+            width_words(a.max_width())
+        ),
+    }
+}
+
+/// Why `rates.gramian` was not proved: the float `γ` of the worst grid window.
+fn gramian_unproved(net: &Network, paper: &PaperAnalysis, phi: &[IMatrix]) -> String {
+    let coords = &paper.coords;
+    let dt = tree_incidence(&net.graph, coords).mid();
+    let p = coords.p();
+    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
+    let le2 = &le * &le;
+    let worst = phi
+        .iter()
+        .map(|f| {
+            let b = f.mid() * &dt;
+            generalized_min(&(&le - b.transpose() * &b), &le2)
+        })
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(&y.1));
+    match worst {
+        Some((j, g)) if !(g > 0.0) => format!(
+            "grid window {j} does not decrease ‖δ‖² in every direction (largest γ ≈ {g:.3e} in \
+             floating point, not positive)"
+        ),
+        Some((j, g)) => format!(
+            "L_e − (ΦD_T)ᵀ(ΦD_T) − γL_e² ≻ 0 was not proved in grid window {j} for any γ > 0 \
+             (float γ ≈ {g:.3e}, enclosure {})",
+            width_words(phi[j].max_width())
+        ),
+        None => "no grid window".to_string(),
     }
 }
 

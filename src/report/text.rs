@@ -184,6 +184,31 @@ pub fn certify_text(c: &Certified) -> String {
             "1"
         );
     }
+    // Every "not proved" says why: which inequality failed, with the float numbers.
+    let mut why: Vec<(&str, String)> = Vec::new();
+    if a.rate.is_none() {
+        why.push((
+            "paper",
+            "μ₁ is not proved positive (see PE above)".to_string(),
+        ));
+    }
+    if c.paper_best
+        .as_ref()
+        .and_then(|b| b.analysis.rate.as_ref())
+        .is_none()
+    {
+        why.push((
+            "paper_best",
+            "no spanning tree and window searched left μ₁ > 0 provable".to_string(),
+        ));
+    }
+    why.extend(t.unproved.iter().map(|(k, r)| (*k, r.clone())));
+    if !why.is_empty() {
+        let _ = writeln!(o, "\nnot proved, and why:");
+        for (k, r) in why {
+            let _ = writeln!(o, "  {k:<12} {r}");
+        }
+    }
     if let Some(b) = &c.paper_best {
         let tree: Vec<&str> = b
             .tree
