@@ -521,19 +521,21 @@ fn other_rule(c: &str, m: &Mut) -> (Expect, &'static str) {
         (_, Mut::Unknown) | (_, Mut::WrongType) => (Refuse, "malformed"),
         // Dropping a whole rate claim claims less.
         _ if optional_rate && matches!(m, Mut::Remove | Mut::Null) => (Accept, "fewer claims"),
-        // Informational parts: the Floquet estimate, the optimiser report, the notes.
+        // Informational parts: the Floquet estimate, the optimiser report.
         ("/limit", Mut::Remove) | ("/limit/floquet", Mut::Remove | Mut::Null) => {
             (Accept, "estimate, not a claim")
         }
-        ("/limit/floquet/note", Mut::Str(..)) => (Accept, "estimate's note, not vouched for"),
+        // Its label is a word the checker vouches for: it must say "estimate".
+        ("/limit/floquet/note", Mut::Str(..)) => (Refuse, "the estimate's label is rebuilt"),
         ("/optimizer", Mut::Remove | Mut::Null) | ("/optimizer/mu1", Mut::Remove | Mut::Null) => {
             (Accept, "optimiser report, informational")
         }
         _ if c.starts_with("/optimizer/") && !matches!(m, Mut::Remove | Mut::Null) => {
             (Either, "optimiser report, informational")
         }
-        ("/notes", Mut::Remove) => (Accept, "remarks, not claims"),
-        _ if c.starts_with("/notes") && !matches!(m, Mut::Null) => (Accept, "remarks, not claims"),
+        // The notes are words too: the checker rebuilds them (the μ₁ = 0 note) and refuses any
+        // other list.
+        _ if c.starts_with("/notes") && !matches!(m, Mut::Null) => (Refuse, "notes are rebuilt"),
         // The producer's name and version.
         ("/tool", Mut::Str(..)) => (Accept, "producer label, informational"),
         // How paper_best's pair was found.
