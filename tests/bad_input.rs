@@ -1,5 +1,5 @@
 //! Every bad input is refused with an `InputError` naming the file, the line or field, and
-//! what was expected; good variants of the format load. DESIGN.md §5.
+//! what was expected; good variants of the format load. docs/design.md, "Inputs and bounded work".
 
 use std::path::{Path, PathBuf};
 

@@ -237,7 +237,7 @@ fn the_papers_rate_falls_with_k_while_the_true_rate_grows() {
             "certified periodic rate does not grow: {periodic:?}"
         );
     }
-    // Reference values at k = 1 (DESIGN.md §2): paper ≈ 1.4248e-5, Floquet ≈ 0.6001; k = 50
+    // Reference values at k = 1 (docs/design.md, "Reference numbers"): paper ≈ 1.4248e-5, Floquet ≈ 0.6001; k = 50
     // makes the paper's bound ~49× smaller while the true rate is ~34× larger.
     assert!((paper[0] - 1.4248e-5).abs() < 1e-8, "{}", paper[0]);
     assert!((floquet[0] - 0.6001).abs() < 1e-3, "{}", floquet[0]);

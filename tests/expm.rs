@@ -378,7 +378,7 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
 }
 
 /// Widths of the enclosed monodromy, its second eigenvalue modulus against the float
-/// reference, and the Floquet rates quoted in DESIGN §2–3.
+/// reference, and the Floquet rates quoted in docs/design.md ("Reference numbers", "The precision floor, and the way past it").
 #[test]
 fn paper_monodromy_is_narrow_and_matches_reference() {
     let tau = std::f64::consts::TAU;
@@ -433,7 +433,7 @@ fn paper_monodromy_is_narrow_and_matches_reference() {
         }
         // The true monodromy is within `width` of the midpoint entrywise, so the midpoint
         // resolves ρ₂ while ρ₂ is well above the width. At k = 50, ρ₂ ≈ e⁻¹²⁹ is far below any
-        // absolute width: the precision floor of DESIGN §3 (the midpoint then shows noise of
+        // absolute width: the precision floor of docs/design.md (the midpoint then shows noise of
         // the size of the width, no more).
         if k <= 10.0 {
             assert!(

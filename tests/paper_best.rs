@@ -379,7 +379,7 @@ fn fixture_case(k: f64) -> (PaperBest, Network) {
 fn fixture_best_beats_the_given_tree_and_matches_the_reference() {
     let (b, net) = fixture_case(1.0);
     let r = b.analysis.rate.as_ref().unwrap().rate;
-    // The given tree's rate at 2π (DESIGN.md): 1.4248e-5.
+    // The given tree's rate at 2π (docs/design.md, "Reference numbers"): 1.4248e-5.
     assert!(r.inf() >= 1.4248e-5, "{r:?}");
     eprintln!(
         "k = 1: tree {:?}, T = {}, rate {:?}, scans {}",

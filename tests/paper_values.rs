@@ -346,7 +346,7 @@ fn window_two_pi_matches_independent_breakpoint_computation() {
     let window = 2.0 * std::f64::consts::PI;
     let ind = compare(&c, &net, window);
     assert_eq!(ind.starts, 4000);
-    // DESIGN.md's reference numbers, as a sanity check of the reference itself.
+    // docs/design.md's reference numbers, as a sanity check of the reference itself.
     assert!((ind.mu1 - 2.03396).abs() < 1e-5, "μ₁ = {}", ind.mu1);
     assert!((ind.mu2 - 19.3404).abs() < 1e-4, "μ₂ = {}", ind.mu2);
 

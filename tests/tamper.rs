@@ -1,6 +1,6 @@
 //! Tampering with a certificate: every claim kind, made false, is refused with a reason on
 //! that claim; a tampering that keeps the claim true still holds; unreadable certificates or
-//! inputs are bad input (exit 2) naming the file. DESIGN.md §3, last paragraph.
+//! inputs are bad input (exit 2) naming the file. docs/design.md, "Rigor rules" (last item).
 //!
 //! Each test copies `certificates/paper-4-agents.json` and the fixture into a fresh folder with
 //! the same relative layout (`certificates/…`, `fixtures/paper-4-agents/…`), so the

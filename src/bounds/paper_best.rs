@@ -1,5 +1,5 @@
 //! `rates.paper_best`: the paper's boxed formula maximised over the spanning tree and the
-//! window `T` (DESIGN.md §2: both are free), searched in floating point and proved for the
+//! window `T` (docs/design.md, "Tree coordinates": both are free), searched in floating point and proved for the
 //! winner only.
 //!
 //! **Candidates.** Trees: every spanning tree when the graph has at most

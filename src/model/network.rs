@@ -1,4 +1,4 @@
-//! The network file (`network.toml`, DESIGN.md §5) and its loading.
+//! The network file (`network.toml`; docs/design.md, "Inputs and bounded work") and its loading.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -52,7 +52,7 @@ pub const COMMAND_LINE: &str = "command line";
 /// Most nodes accepted from a count (`nodes = n`); guards against absurd allocations.
 pub const MAX_NODES: i64 = 1_000_000;
 
-/// Reads and validates `network.toml` and the signals file it names (DESIGN.md §5).
+/// Reads and validates `network.toml` and the signals file it names (docs/design.md, "Inputs and bounded work").
 ///
 /// Every number is entered exactly from its source text (see [`super::decimal`]). Each file
 /// is read once; `inputs` holds the network file (path as given) and the signals file (path

@@ -1,4 +1,4 @@
-//! Tree coordinates (DESIGN.md §2): `D = [D_T D_C]`, `Tc = (D_TᵀD_T)⁻¹ D_Tᵀ D_C`, `R = [I Tc]`,
+//! Tree coordinates (docs/design.md, "Tree coordinates"): `D = [D_T D_C]`, `Tc = (D_TᵀD_T)⁻¹ D_Tᵀ D_C`, `R = [I Tc]`,
 //! `L_e = D_TᵀD_T`. All entries are small integers and are computed exactly: column `c` of
 //! `Tc` is the signed tree path from the tail of cycle edge `c` to its head.
 

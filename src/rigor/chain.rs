@@ -1,4 +1,4 @@
-//! The periodic rate as a *chain* of pieces (DESIGN §3, "the precision floor, and the way past
+//! The periodic rate as a *chain* of pieces (docs/design.md, "The precision floor, and the way past
 //! it"): a strongly contracting period cannot be proved from one enclosure of its product, so the
 //! period is split into pieces of consecutive held segments, each piece's transition is
 //! enclosed on its own, and the contraction is proved piece by piece in metrics that change

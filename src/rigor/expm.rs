@@ -8,7 +8,7 @@
 //! - [`expm_neg_laplacian`]: `exp(−t L)` for Laplacian members `L` and `t ≥ 0`, written so that
 //!   every intermediate is entrywise non-negative (no cancellation), with the result clipped to
 //!   the doubly-stochastic box `[0, 1]`: widths of long products of such factors grow
-//!   linearly in the number of factors, not exponentially (DESIGN §3);
+//!   linearly in the number of factors, not exponentially (docs/design.md, "Tighter rates");
 //! - [`product`]: the window product `F_N ⋯ F_1` of interval factors.
 //!
 //! # The common core (proof)

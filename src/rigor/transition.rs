@@ -159,7 +159,7 @@ pub fn tree_incidence(graph: &Graph, coords: &TreeCoords) -> IMatrix {
 /// Why: the paper's Lyapunov function is `V = yᵀΛ⁻¹y = x_Tᵀ L_e⁻¹ x_T = ‖δ‖²` (with
 /// `δ = D_T L_e⁻¹ x_T`, since `D_T L_e⁻¹ D_Tᵀ` projects onto `1⊥`). Writing `x_T = L_e u`,
 /// `δ = D_T u`, the inequality becomes `uᵀ(L_e − (ΦD_T)ᵀΦD_T − γL_e²)u ≥ 0`. Its best `γ` is
-/// `2k · λ_min` of the exact window gramian `(Λ⁻¹ − Φ_yᵀΛ⁻¹Φ_y)/(2k)` (DESIGN.md §2, item 1).
+/// `2k · λ_min` of the exact window gramian `(Λ⁻¹ − Φ_yᵀΛ⁻¹Φ_y)/(2k)` (docs/design.md, "Tighter rates", gramian).
 pub fn prove_gramian(graph: &Graph, coords: &TreeCoords, phi: &IMatrix, gamma: f64) -> bool {
     let dt = tree_incidence(graph, coords);
     let le = IMatrix::from_fn(coords.p(), coords.p(), |a, b| point(coords.le[a][b] as f64));
