@@ -589,7 +589,7 @@ fn input_sha256_changed_is_refused() {
     refused(
         &r,
         "input ../fixtures/paper-4-agents/network.toml (network) unchanged",
-        "SHA-256 is e0e84fc9",
+        "SHA-256 is 915b920b",
     );
     let (code, text) = bin_check(&[&path]);
     assert_eq!(code, 1, "{text}");
