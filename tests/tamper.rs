@@ -1,6 +1,6 @@
 //! Tampering with a certificate: every claim kind, made false, is refused with a reason on
 //! that claim; a tampering that keeps the claim true still holds; unreadable certificates or
-//! inputs are bad input (exit 2) naming the file. DESIGN.md §3, last paragraph.
+//! inputs are bad input (exit 2) naming the file. docs/design.md, "Rigor rules" (last item).
 //!
 //! Each test copies `certificates/paper-4-agents.json` and the fixture into a fresh folder with
 //! the same relative layout (`certificates/…`, `fixtures/paper-4-agents/…`), so the
@@ -589,7 +589,7 @@ fn input_sha256_changed_is_refused() {
     refused(
         &r,
         "input ../fixtures/paper-4-agents/network.toml (network) unchanged",
-        "SHA-256 is e0e84fc9",
+        "SHA-256 is 915b920b",
     );
     let (code, text) = bin_check(&[&path]);
     assert_eq!(code, 1, "{text}");
