@@ -297,11 +297,14 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
     let t0 = net.signals.times[0].nearest;
     let span = (until - t0).max(f64::MIN_POSITIVE);
     let mut bar = Bar::new("simulating", 1000, show);
-    let trace = sim::propagate(net, &certified.analysis.coords.tree, &spec, &mut |t| {
+    // Claims in another tree's coordinates (paper_best) are checked on that tree's x_T'.
+    let envs = sim::envelopes(&certified);
+    let others = sim::witness_trees(&envs);
+    let tree = &certified.analysis.coords.tree;
+    let trace = sim::propagate_with_trees(net, tree, &others, &spec, &mut |t| {
         bar.set(((t - t0) / span * 1000.0) as u64)
     })?;
     bar.finish();
-    let envs = sim::envelopes(&certified);
     let checks = sim::check_envelopes(&trace, &envs);
     let written = sim::Written {
         plot: args.plot.clone(),

@@ -9,7 +9,9 @@ use std::process::Command;
 use pecert::app::{simulate, SimulateArgs};
 use pecert::model::fixture::{write_finite_log_fixture, write_switching_fixture};
 use pecert::model::load_network;
-use pecert::report::simulate::{check_envelopes, propagate, Envelope, Norm, SimSpec, Trace};
+use pecert::report::simulate::{
+    check_envelopes, propagate, propagate_with_trees, Envelope, Norm, SimSpec, Trace,
+};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -323,6 +325,7 @@ fn a_too_fast_envelope_is_reported_violated() {
         norm: Norm::Disagreement,
         rate: 5.0,
         constant: 1.0,
+        tree: None,
     };
     let c = &check_envelopes(&tr, &[fake])[0];
     assert!(!c.held);
@@ -534,11 +537,30 @@ fn each_plot_parses_with_axis_labels_and_one_series_per_bound() {
         } else {
             ("‖x_T‖₂  (log scale)", "‖δ‖₂  (log scale)")
         };
-        let expected: Vec<&str> = if two_d {
+        let mut expected: Vec<&str> = if two_d {
             vec!["x", "y", "t", tree, "t", dis]
         } else {
             vec!["t", "x_i(t)", "t", tree, "t", dis]
         };
+        // Claims in another tree's coordinates (paper_best) get a panel of that tree's norm.
+        let others = s
+            .checks
+            .iter()
+            .filter(|c| c.envelope.tree.is_some())
+            .count();
+        if others > 0 {
+            expected.push("t");
+            expected.push(if two_d {
+                "‖(x_T', y_T')‖₂  (log scale)"
+            } else {
+                "‖x_T'‖₂  (log scale)"
+            });
+            assert_eq!(
+                series.iter().filter(|s| *s == "norm:tree_edges:1").count(),
+                1,
+                "{name}"
+            );
+        }
         assert_eq!(labels, expected, "{name}");
         // One series per certified bound, each once, and the two norms.
         for c in &s.checks {
@@ -638,4 +660,176 @@ fn extra_fixtures_have_the_promised_shape() {
 fn regenerate() {
     write_switching_fixture(&root().join("fixtures/switching")).unwrap();
     write_finite_log_fixture(&root().join("fixtures/finite-log")).unwrap();
+}
+
+/// `‖D_Tᵀx‖₂` over both coordinates for the tree named `tree`, from the trace's positions
+/// (independent of the simulator's own norms, which it computes from the disagreement).
+fn tree_norm_from_positions(net: &pecert::model::Network, tr: &Trace, tree: &[&str]) -> Vec<f64> {
+    let idx: Vec<usize> = tree
+        .iter()
+        .map(|n| net.graph.edges.iter().position(|e| e.name == *n).unwrap())
+        .collect();
+    (0..tr.times.len())
+        .map(|j| {
+            let mut s = 0.0;
+            for &e in &idx {
+                let ed = &net.graph.edges[e];
+                s += (tr.x[j][ed.head] - tr.x[j][ed.tail]).powi(2);
+                if let Some(y) = &tr.y {
+                    s += (y[j][ed.head] - y[j][ed.tail]).powi(2);
+                }
+            }
+            f64::sqrt(s)
+        })
+        .collect()
+}
+
+/// The certificate's `paper_best` witness tree, read from the certificate JSON.
+fn paper_best_tree(s: &pecert::app::Simulated) -> Vec<String> {
+    let v = serde_json::to_value(&s.certified.certificate.rates).unwrap();
+    v.pointer("/paper_best/witness/paper_best/tree")
+        .expect("the paper fixture certifies paper_best with a witness tree")
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn paper_best_is_checked_in_its_own_trees_coordinates() {
+    let (_, x0, y0, until) = CASES[0];
+    let s = simulate(&SimulateArgs {
+        network: fixture("paper-4-agents"),
+        x0: x0.into(),
+        y0: y0.map(Into::into),
+        until: until.into(),
+        quiet: true,
+        ..Default::default()
+    })
+    .unwrap();
+    let net = &s.certified.network;
+    let witness = paper_best_tree(&s);
+    let own: Vec<&str> = s
+        .trace
+        .tree
+        .iter()
+        .map(|&e| net.graph.edges[e].name.as_str())
+        .collect();
+    assert_ne!(witness, own, "the fixture's paper_best is in another tree");
+    let c = s
+        .checks
+        .iter()
+        .find(|c| c.envelope.name == "paper_best")
+        .expect("paper_best is checked");
+    assert!(c.checked && c.held, "{c:?}");
+    let names: Vec<&str> = c
+        .envelope
+        .tree
+        .as_ref()
+        .unwrap()
+        .iter()
+        .map(|&e| net.graph.edges[e].name.as_str())
+        .collect();
+    assert_eq!(names, witness);
+    // The rate and constant are the certificate's proved ends.
+    let v = serde_json::to_value(&s.certified.certificate.rates).unwrap();
+    assert_eq!(c.envelope.rate, v["paper_best"]["lower"].as_f64().unwrap());
+    assert_eq!(
+        c.envelope.constant,
+        v["paper_best"]["constant"]["upper"].as_f64().unwrap()
+    );
+    // The margin, recomputed from the positions on the witness tree: max_t ‖x_T'(t)‖ / bound.
+    let w: Vec<&str> = witness.iter().map(String::as_str).collect();
+    let norms = tree_norm_from_positions(net, &s.trace, &w);
+    let t0 = s.trace.times[0];
+    let ratio = s
+        .trace
+        .times
+        .iter()
+        .zip(&norms)
+        .map(|(&t, &v)| v / (c.envelope.constant * (-c.envelope.rate * (t - t0)).exp() * norms[0]))
+        .fold(0.0, f64::max);
+    assert!(ratio > 0.0 && ratio <= 1.0);
+    assert!(
+        (ratio - c.closest).abs() <= 1e-9,
+        "{ratio} vs {}",
+        c.closest
+    );
+    // ‖x_T'‖ differs from the main tree's ‖x_T‖ (so the right norm was checked).
+    assert!((norms[0] - s.trace.tree_norm[0]).abs() > 0.1);
+    // The text and JSON report it with its margin.
+    let line = s
+        .text
+        .lines()
+        .find(|l| l.starts_with("envelope  paper_best"))
+        .expect("a paper_best line");
+    assert!(
+        line.contains("‖x_T'(t)‖₂ ≤") && line.contains("held at all"),
+        "{line}"
+    );
+    assert!(s.text.contains(&format!("tree T' = {}", witness.join(","))));
+    let j = s.json["envelopes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "paper_best")
+        .unwrap();
+    assert_eq!(j["held"], true);
+    assert_eq!(j["tree"], serde_json::json!(witness));
+    let r = j["closest_ratio"].as_f64().unwrap();
+    assert!((r - ratio).abs() <= 1e-9 * ratio);
+}
+
+#[test]
+fn a_raised_paper_best_rate_is_reported_violated_on_its_tree() {
+    let (_, x0, y0, until) = CASES[0];
+    let s = simulate(&SimulateArgs {
+        network: fixture("paper-4-agents"),
+        x0: x0.into(),
+        y0: y0.map(Into::into),
+        until: until.into(),
+        quiet: true,
+        ..Default::default()
+    })
+    .unwrap();
+    let net = &s.certified.network;
+    let honest = s
+        .checks
+        .iter()
+        .find(|c| c.envelope.name == "paper_best")
+        .unwrap()
+        .envelope
+        .clone();
+    // The true decay of ‖x_T'‖ over [0, 20], from the positions: ln(‖x_T'(0)‖/‖x_T'(20)‖)/20.
+    let witness = paper_best_tree(&s);
+    let w: Vec<&str> = witness.iter().map(String::as_str).collect();
+    let norms = tree_norm_from_positions(net, &s.trace, &w);
+    let last = norms.len() - 1;
+    let decay = (norms[0] / norms[last]).ln() / (s.trace.times[last] - s.trace.times[0]);
+    assert!(decay > 0.1, "{decay}");
+    // A tampered claim: rate raised 20 % above the true decay, constant kept.
+    let tampered = Envelope {
+        rate: 1.2 * decay + (honest.constant.ln() / 20.0),
+        ..honest.clone()
+    };
+    let tr = propagate_with_trees(
+        net,
+        &s.trace.tree,
+        &[honest.tree.clone().unwrap()],
+        &s.spec,
+        &mut |_| {},
+    )
+    .unwrap();
+    let checks = check_envelopes(&tr, &[honest.clone(), tampered]);
+    assert!(checks[0].held && checks[0].checked);
+    assert!(checks[1].checked && !checks[1].held, "{:?}", checks[1]);
+    assert!(checks[1].closest > 1.0);
+    assert!(checks[1]
+        .first_violation
+        .is_some_and(|t| t > 0.0 && t <= 20.0));
+    // Without the witness tree in the trace the envelope is not checked, and not held.
+    let bare = propagate(net, &s.trace.tree, &s.spec, &mut |_| {}).unwrap();
+    let c = &check_envelopes(&bare, &[honest])[0];
+    assert!(!c.checked && !c.held);
 }

@@ -59,6 +59,10 @@ pub struct Trace {
     pub tree_norm: Vec<f64>,
     /// The tree (edge indices) of `x_T`.
     pub tree: Vec<usize>,
+    /// `‖x_T'(t)‖₂` for further trees `T'` (edge indices), computed from the same propagated
+    /// disagreement as `tree_norm`: the trees of claims in another tree's coordinates
+    /// (`paper_best`), see [`propagate_with_trees`].
+    pub witness_norms: Vec<(Vec<usize>, Vec<f64>)>,
     /// Number of held segments propagated (including a partial last one).
     pub segments: usize,
 }
@@ -169,6 +173,36 @@ pub fn propagate(
     spec: &SimSpec,
     on_progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, InputError> {
+    propagate_with_trees(net, tree, &[], spec, on_progress)
+}
+
+/// `‖D_Tᵀδ‖₂` over all coordinates for the tree `tree` (edge indices): `√Σ_c Σ_{e∈T}
+/// (δ_c[head e] − δ_c[tail e])²`.
+fn tree_edge_norm(net: &Network, tree: &[usize], delta: &[DVector<f64>]) -> f64 {
+    delta
+        .iter()
+        .map(|d| {
+            tree.iter()
+                .map(|&e| {
+                    let ed = &net.graph.edges[e];
+                    let v = d[ed.head] - d[ed.tail];
+                    v * v
+                })
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// [`propagate`], also recording `‖x_T'(t)‖₂` for every tree `T'` of `others` (edge indices)
+/// in [`Trace::witness_norms`], from the same propagated disagreement as `‖x_T‖₂`.
+pub fn propagate_with_trees(
+    net: &Network,
+    tree: &[usize],
+    others: &[Vec<usize>],
+    spec: &SimSpec,
+    on_progress: &mut dyn FnMut(f64),
+) -> Result<Trace, InputError> {
     let n = net.graph.n();
     check_until(net, spec.until)?;
     if spec.x0.len() != n || spec.y0.as_ref().is_some_and(|y| y.len() != n) {
@@ -223,6 +257,7 @@ pub fn propagate(
         disagreement: Vec::new(),
         tree_norm: Vec::new(),
         tree: tree.to_vec(),
+        witness_norms: others.iter().map(|t| (t.clone(), Vec::new())).collect(),
         segments: 0,
     };
     let record = |trace: &mut Trace, t: f64, delta: &[DVector<f64>]| {
@@ -233,20 +268,11 @@ pub fn propagate(
             y.push(pos(1));
         }
         let dis: f64 = delta.iter().map(|d| d.norm_squared()).sum();
-        let tn: f64 = delta
-            .iter()
-            .map(|d| {
-                tree.iter()
-                    .map(|&e| {
-                        let ed = &net.graph.edges[e];
-                        let v = d[ed.head] - d[ed.tail];
-                        v * v
-                    })
-                    .sum::<f64>()
-            })
-            .sum();
         trace.disagreement.push(dis.sqrt());
-        trace.tree_norm.push(tn.sqrt());
+        trace.tree_norm.push(tree_edge_norm(net, tree, delta));
+        for (t, norms) in trace.witness_norms.iter_mut() {
+            norms.push(tree_edge_norm(net, t, delta));
+        }
     };
     record(&mut trace, t0, &delta);
     // The first row is the initial state as given (mean + δ may differ in the last bit).
@@ -345,9 +371,21 @@ pub struct Envelope {
     pub norm: Norm,
     pub rate: f64,
     pub constant: f64,
+    /// `Some(T')` (edge indices) when the claim bounds the tree-edge states `x_T' = D_T'ᵀx`
+    /// of a tree `T'` other than the trace's (`paper_best`'s witness tree); `None`: the
+    /// trace's own norm ([`Trace::norm`]).
+    pub tree: Option<Vec<usize>>,
 }
 
 impl Envelope {
+    /// The bounded norm at time `t`: `‖x_T(t)‖₂`, `‖δ(t)‖₂`, or `‖x_T'(t)‖₂` for another tree.
+    pub fn norm_at(&self, t: &str) -> String {
+        match (&self.tree, self.norm) {
+            (Some(_), Norm::TreeEdges) => format!("‖x_T'({t})‖₂"),
+            _ => self.norm.at(t),
+        }
+    }
+
     /// The bound at `t` for a trajectory starting at `t0` with norm `n0`.
     pub fn bound(&self, t0: f64, n0: f64, t: f64) -> f64 {
         self.constant * (-self.rate * (t - t0)).exp() * n0
@@ -358,23 +396,33 @@ impl Envelope {
 /// `contraction`, `periodic`, …): read from the certificate's rate claims themselves, so a new
 /// kind of claim is drawn without changes here. Each claim's statement says which norm it
 /// bounds (`‖x_T(t)‖₂ ≤ …` or `‖δ(t)‖₂ ≤ …`); the rate is its proved lower end and the
-/// constant its proved upper end. A claim about the tree-edge states of *another* tree (the
-/// witness of `paper_best` names its tree) bounds a different vector than the trace's `x_T`, so
-/// it is left out rather than drawn against the wrong norm.
+/// constant its proved upper end. A claim about the tree-edge states of *another* tree `T'`
+/// (the witness of `paper_best` names its tree; its statement says `x_T = D_Tᵀx` for that
+/// tree) bounds `‖x_T'‖₂`, not the trace's `‖x_T‖₂`: its envelope carries `T'` in
+/// [`Envelope::tree`] and is checked against `‖x_T'(t)‖₂` ([`witness_trees`],
+/// [`propagate_with_trees`]).
 pub fn envelopes(c: &Certified) -> Vec<Envelope> {
     let Ok(serde_json::Value::Object(rates)) = serde_json::to_value(&c.certificate.rates) else {
         return Vec::new();
     };
     let own_tree = serde_json::to_value(&c.certificate.assumptions.tree).unwrap_or_default();
+    let edges = &c.network.graph.edges;
     let mut out: Vec<Envelope> = rates
         .iter()
         .filter_map(|(name, claim)| {
             let statement = claim.get("statement")?.as_str()?;
-            if let Some(tree) = claim.pointer("/witness/paper_best/tree") {
-                if *tree != own_tree {
-                    return None;
-                }
-            }
+            let tree = match claim.pointer("/witness/paper_best/tree") {
+                Some(tree) if *tree != own_tree => Some(
+                    tree.as_array()?
+                        .iter()
+                        .map(|t| {
+                            let t = t.as_str()?;
+                            edges.iter().position(|e| e.name == t)
+                        })
+                        .collect::<Option<Vec<usize>>>()?,
+                ),
+                _ => None,
+            };
             let norm = if statement.starts_with("‖x_T(t)‖₂") {
                 Norm::TreeEdges
             } else if statement.starts_with("‖δ(t)‖₂") {
@@ -387,11 +435,12 @@ pub fn envelopes(c: &Certified) -> Vec<Envelope> {
                 norm,
                 rate: claim.get("lower")?.as_f64()?,
                 constant: claim.get("constant")?.get("upper")?.as_f64()?,
+                tree,
             })
         })
         .collect();
     let order = |n: &str| {
-        ["paper", "gramian", "contraction", "periodic"]
+        ["paper", "paper_best", "gramian", "contraction", "periodic"]
             .iter()
             .position(|&k| k == n)
             .unwrap_or(usize::MAX)
@@ -404,12 +453,28 @@ pub fn envelopes(c: &Certified) -> Vec<Envelope> {
     out
 }
 
+/// The trees of the envelopes in another tree's coordinates ([`Envelope::tree`]), each once:
+/// the `others` to give [`propagate_with_trees`] so that [`check_envelopes`] can check them.
+pub fn witness_trees(envs: &[Envelope]) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for t in envs.iter().filter_map(|e| e.tree.as_ref()) {
+        if !out.contains(t) {
+            out.push(t.clone());
+        }
+    }
+    out
+}
+
 /// How one envelope fared along a trace.
 #[derive(Clone, Debug)]
 pub struct EnvelopeCheck {
     pub envelope: Envelope,
-    /// Whether `norm(t) ≤ bound(t)·(1 + REL_TOL)` at every output time.
+    /// Whether `norm(t) ≤ bound(t)·(1 + REL_TOL)` at every output time (`false` also when
+    /// the trace has no norm for the envelope's tree: see `checked`).
     pub held: bool,
+    /// Whether the trace has the envelope's norm ([`Trace::norm_of`]); `false` only when the
+    /// trace was propagated without the envelope's tree, which counts as not held.
+    pub checked: bool,
     /// `max_t norm(t)/bound(t)` (0 when the norm is 0 throughout) and where it is attained.
     pub closest: f64,
     pub closest_at: f64,
@@ -424,6 +489,19 @@ impl Trace {
             Norm::Disagreement => &self.disagreement,
         }
     }
+
+    /// The norm an envelope bounds along the trace: [`Trace::norm`], or `‖x_T'(t)‖₂` for the
+    /// envelope's own tree `T'` (`None` when the trace was propagated without it).
+    pub fn norm_of(&self, env: &Envelope) -> Option<&[f64]> {
+        match (&env.tree, env.norm) {
+            (Some(t), Norm::TreeEdges) if *t != self.tree => self
+                .witness_norms
+                .iter()
+                .find(|(w, _)| w == t)
+                .map(|(_, v)| v.as_slice()),
+            _ => Some(self.norm(env.norm)),
+        }
+    }
 }
 
 /// Checks every envelope at every output time, with `t₀ = t_0` (the simulation's start).
@@ -431,11 +509,21 @@ pub fn check_envelopes(trace: &Trace, envs: &[Envelope]) -> Vec<EnvelopeCheck> {
     let t0 = trace.times[0];
     envs.iter()
         .map(|env| {
-            let norm = trace.norm(env.norm);
+            let Some(norm) = trace.norm_of(env) else {
+                return EnvelopeCheck {
+                    envelope: env.clone(),
+                    held: false,
+                    checked: false,
+                    closest: f64::NAN,
+                    closest_at: t0,
+                    first_violation: None,
+                };
+            };
             let n0 = norm[0];
             let mut check = EnvelopeCheck {
                 envelope: env.clone(),
                 held: true,
+                checked: true,
                 closest: 0.0,
                 closest_at: t0,
                 first_violation: None,
@@ -592,27 +680,59 @@ pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Enve
     }
     fig.panels.push(agents);
     let two_d = trace.y.is_some();
+    let names = |t: &[usize]| -> String {
+        t.iter()
+            .map(|&e| net.graph.edges[e].name.as_str())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    // (title, norm symbol, simulated values, series id, envelopes, note when there are none):
+    // the trace's ‖x_T‖₂ and ‖δ‖₂, then ‖x_T'‖₂ for each other tree an envelope bounds.
+    let mut panels: Vec<(String, String, &[f64], String, Vec<&Envelope>, &str)> = Vec::new();
     for norm in [Norm::TreeEdges, Norm::Disagreement] {
         let sym = norm_label(norm, two_d);
-        let tree: Vec<&str> = trace
-            .tree
-            .iter()
-            .map(|&e| net.graph.edges[e].name.as_str())
-            .collect();
-        let title = match norm {
-            Norm::TreeEdges => format!(
-                "Tree-edge states {sym} (tree {}) under the certified envelopes",
-                tree.join(",")
+        let (title, note) = match norm {
+            Norm::TreeEdges => (
+                format!(
+                    "Tree-edge states {sym} (tree {}) under the certified envelopes",
+                    names(&trace.tree)
+                ),
+                "no envelope on the tree-edge states is certified",
             ),
-            Norm::Disagreement => format!("Disagreement {sym} under the certified envelopes"),
+            Norm::Disagreement => (
+                format!("Disagreement {sym} under the certified envelopes"),
+                "no envelope on the disagreement is certified",
+            ),
         };
+        let on: Vec<&Envelope> = envs
+            .iter()
+            .filter(|e| e.norm == norm && e.tree.is_none())
+            .collect();
+        let key = format!("norm:{}", norm.key());
+        panels.push((title, sym, trace.norm(norm), key, on, note));
+    }
+    for (i, (t, values)) in trace.witness_norms.iter().enumerate() {
+        let on: Vec<&Envelope> = envs.iter().filter(|e| e.tree.as_ref() == Some(t)).collect();
+        if on.is_empty() {
+            continue;
+        }
+        let sym = witness_label(two_d);
+        let by: Vec<&str> = on.iter().map(|e| e.name.as_str()).collect();
+        let title = format!(
+            "Tree-edge states {sym} of the tree T' = {} of {} under its envelope",
+            names(t),
+            by.join(", ")
+        );
+        let key = format!("norm:tree_edges:{}", i + 1);
+        panels.push((title, sym, values, key, on, ""));
+    }
+    for (title, sym, values, key, on, note) in panels {
         let color = "#111111";
         let mut p = Panel::new(&title, "t", &sym).y_scale(Scale::Log10);
-        let values = trace.norm(norm);
         let n0 = values[0];
         p.series.push(
             Series::line(
-                format!("norm:{}", norm.key()),
+                key,
                 trace
                     .times
                     .iter()
@@ -624,9 +744,7 @@ pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Enve
             .color(color)
             .width(1.6),
         );
-        let mut any = false;
-        for env in envs.iter().filter(|e| e.norm == norm) {
-            any = true;
+        for env in &on {
             let k = 128;
             let pts: Vec<(f64, f64)> = (0..=k)
                 .map(|j| {
@@ -654,15 +772,21 @@ pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Enve
                     .width(1.6),
             );
         }
-        if !any {
-            p.notes.push(match norm {
-                Norm::TreeEdges => "no envelope on the tree-edge states is certified".to_string(),
-                Norm::Disagreement => "no envelope on the disagreement is certified".to_string(),
-            });
+        if on.is_empty() {
+            p.notes.push(note.to_string());
         }
         fig.panels.push(p);
     }
     fig.render()
+}
+
+/// The symbol of `‖x_T'‖₂`, the tree-edge states of another tree.
+fn witness_label(two_d: bool) -> String {
+    if two_d {
+        "‖(x_T', y_T')‖₂".into()
+    } else {
+        "‖x_T'‖₂".into()
+    }
 }
 
 fn norm_label(norm: Norm, two_d: bool) -> String {
@@ -678,6 +802,7 @@ fn norm_label(norm: Norm, two_d: bool) -> String {
 pub fn envelope_color(name: &str) -> &'static str {
     match name {
         "paper" => "#d62728",
+        "paper_best" => "#8c564b",
         "gramian" => "#ff7f0e",
         "contraction" => "#1f77b4",
         "periodic" => "#2ca02c",
@@ -774,6 +899,28 @@ pub fn summary_text(
         .map(|&e| net.graph.edges[e].name.as_str())
         .collect();
     let _ = writeln!(o, "          tree of x_T: {}", tree.join(","));
+    for (t, v) in &trace.witness_norms {
+        let by: Vec<&str> = checks
+            .iter()
+            .filter(|c| c.envelope.tree.as_ref() == Some(t))
+            .map(|c| c.envelope.name.as_str())
+            .collect();
+        let names: Vec<&str> = t
+            .iter()
+            .map(|&e| net.graph.edges[e].name.as_str())
+            .collect();
+        let _ = writeln!(
+            o,
+            "          {} = {} at t = {} (from {} at t = {}), tree T' = {} of {}",
+            witness_label(two_d),
+            short(v[last]),
+            spec.until,
+            short(v[0]),
+            t0,
+            names.join(","),
+            by.join(", ")
+        );
+    }
     if checks.is_empty() {
         let _ = writeln!(o, "envelope  none certified");
     }
@@ -783,7 +930,7 @@ pub fn summary_text(
             o,
             "envelope  {:<12} {} ≤ {} · exp(−{} · {}) · {}: {}",
             e.name.as_str(),
-            e.norm.at("t"),
+            e.norm_at("t"),
             short_dir(e.constant, true),
             short_dir(e.rate, false),
             if t0 == 0.0 {
@@ -791,8 +938,10 @@ pub fn summary_text(
             } else {
                 format!("(t − {})", short(t0))
             },
-            e.norm.at(&short(t0)),
-            if c.held {
+            e.norm_at(&short(t0)),
+            if !c.checked {
+                "NOT CHECKED: the trace has no norm for this envelope's tree".to_string()
+            } else if c.held {
                 format!(
                     "held at all {} output times (closest: {} of the bound, at t = {})",
                     trace.times.len(),
@@ -813,6 +962,8 @@ pub fn summary_text(
         if !checks.is_empty() {
             let _ = writeln!(o, "all envelopes held at every output time");
         }
+    } else if checks.iter().any(|c| !c.checked) {
+        let _ = writeln!(o, "NOT CHECKED: an envelope's tree was not simulated");
     } else {
         let _ = writeln!(
             o,
@@ -853,6 +1004,20 @@ pub fn summary_json(
     if let Some(y) = &trace.y {
         fin["y"] = json!(r(&y[last]));
     }
+    let names = |t: &[usize]| -> Vec<String> {
+        t.iter().map(|&e| net.graph.edges[e].name.clone()).collect()
+    };
+    let witness: Vec<serde_json::Value> = trace
+        .witness_norms
+        .iter()
+        .map(|(t, v)| {
+            json!({
+                "tree": names(t),
+                "initial": sig10(v[0]),
+                "final": sig10(v[last]),
+            })
+        })
+        .collect();
     let envs: Vec<serde_json::Value> = checks
         .iter()
         .map(|c| {
@@ -861,6 +1026,7 @@ pub fn summary_json(
                 "norm": c.envelope.norm.key(),
                 "rate": c.envelope.rate,
                 "constant": c.envelope.constant,
+                "tree": c.envelope.tree.as_ref().map(|t| names(t)),
                 "held": c.held,
                 "closest_ratio": sig10(c.closest),
                 "closest_at": sig10(c.closest_at),
@@ -886,6 +1052,7 @@ pub fn summary_json(
             "tree_edges": sig10(trace.tree_norm[0]),
         },
         "final": fin,
+        "witness_trees": witness,
         "envelopes": envs,
         "held": checks.iter().all(|c| c.held),
         "plot": path(&written.plot),
