@@ -628,7 +628,7 @@ fn wrong_number_of_columns() {
 #[test]
 fn header_names_do_not_match_edges() {
     let e = csv_refused("header_mismatch", "t,e1,e2,e3,x\n0,1,0,1,0\n");
-    assert_eq!(e.location, line(1));
+    assert_eq!(e.location, at_col(1, 12));
     has(&e, "missing e4");
     has(&e, "unexpected x");
     let e = csv_refused("header_missing_only", "t,e1,e2,e3\n0,1,0,1\n");
@@ -638,15 +638,16 @@ fn header_names_do_not_match_edges() {
 
 #[test]
 fn header_first_column_not_t() {
+    // `t` may be in any column, but it must be there.
     let e = csv_refused("header_first_column_not_t", "time,e1,e2,e3,e4\n0,1,0,1,0\n");
-    assert_eq!(e.location, line(1));
-    has(&e, "first column must be `t`");
+    assert_eq!(e.location, at_col(1, 1));
+    has(&e, "missing t; unexpected time");
 }
 
 #[test]
 fn header_duplicate_column() {
     let e = csv_refused("header_duplicate_column", "t,e1,e2,e3,e4,e2\n0,1,0,1,0,0\n");
-    assert_eq!(e.location, line(1));
+    assert_eq!(e.location, at_col(1, 15));
     has(&e, "`e2` appears more than once");
 }
 
@@ -656,18 +657,22 @@ fn header_lo_hi_incomplete() {
         "header_lo_hi_incomplete",
         "t,e1_lo,e1_hi,e2_lo,e2_hi,e3_lo,e3_hi,e4_lo\n0,1,1,1,1,1,1,1\n",
     );
-    assert_eq!(e.location, line(1));
-    has(&e, "missing e4_hi");
+    assert_eq!(e.location, at_col(1, 39));
+    has(
+        &e,
+        "e4_lo without e4_hi: give both e4_lo and e4_hi, or one column e4",
+    );
 }
 
 #[test]
 fn header_mixes_plain_and_lo_hi() {
-    let e = csv_refused(
+    // Each edge chooses: plain columns for e1..e3, a band for e4 (see the tests at the end).
+    let net = ok(
         "header_mixes_plain_and_lo_hi",
-        "t,e1,e2,e3,e4_lo,e4_hi\n0,1,1,1,1,1\n",
+        NET,
+        "t,e1,e2,e3,e4_lo,e4_hi\n0,1,1,1,1,2\n",
     );
-    has(&e, "missing e4");
-    has(&e, "unexpected e4_lo, e4_hi");
+    assert_eq!(net.signals.nominal[0], [1.0, 1.0, 1.0, 1.5]);
 }
 
 #[test]
@@ -960,4 +965,194 @@ fn gain_too_large() {
     assert_eq!(e.file, path);
     assert_eq!(e.location, field("gain", Some(2)));
     has(&e, "too large");
+}
+
+fn at_col(line: usize, column: usize) -> Location {
+    Location::Line {
+        line,
+        column: Some(column),
+    }
+}
+
+/// The times, weight enclosures and nominal weights of a network's signals, for comparing two
+/// layouts of the same samples.
+#[allow(clippy::type_complexity)]
+fn samples_of(net: &Network) -> (Vec<(f64, f64)>, Vec<Vec<(f64, f64)>>, Vec<Vec<f64>>) {
+    let s = &net.signals;
+    let times = s
+        .times
+        .iter()
+        .map(|d| (d.enclosure.inf(), d.enclosure.sup()))
+        .collect();
+    let weights = s
+        .weights
+        .iter()
+        .map(|r| r.iter().map(|w| (w.inf(), w.sup())).collect())
+        .collect();
+    (times, weights, s.nominal.clone())
+}
+
+/// The samples of `CSV` with a decimal (0.1) that is not a binary64 and a fractional time.
+const CSV_T_FIRST: &str = "t,e1,e2,e3,e4\n0,1,0,1,0\n0.1,0,1,0.1,1\n2,1,1,1,1\n";
+
+#[test]
+fn t_in_the_last_column() {
+    let first = ok("t_first", NET, CSV_T_FIRST);
+    let last = ok(
+        "t_in_the_last_column",
+        NET,
+        "e1,e2,e3,e4,t\n1,0,1,0,0\n0,1,0.1,1,0.1\n1,1,1,1,2\n",
+    );
+    assert_eq!(samples_of(&last), samples_of(&first));
+    // Enclosed exactly as in the t-first file: 0.1 (time and weight) is [pred(0.1), 0.1].
+    let t = last.signals.times[1].enclosure;
+    assert!(t.inf() < 0.1 && t.sup() == 0.1 && t.inf() == 0.09999999999999999);
+    let w = last.signals.weights[1][2];
+    assert!(w.inf() == 0.09999999999999999 && w.sup() == 0.1);
+    assert_eq!(last.signals.times[2].enclosure.inf(), 2.0);
+    assert!(last.signals.uncertainty.is_none());
+}
+
+#[test]
+fn t_in_a_middle_column() {
+    let first = ok("t_first_2", NET, CSV_T_FIRST);
+    let mid = ok(
+        "t_in_a_middle_column",
+        NET,
+        "e3,e1,t,e4,e2\n1,1,0,0,0\n0.1,0,0.1,1,1\n1,1,2,1,1\n",
+    );
+    assert_eq!(samples_of(&mid), samples_of(&first));
+    // Errors in the time column still name it and its line.
+    let e = csv_refused(
+        "t_in_a_middle_column_decreasing",
+        "e3,e1,t,e4,e2\n1,1,1,0,0\n0.1,0,0.5,1,1\n",
+    );
+    assert_eq!(e.location, line(3));
+    has(&e, "t = 0.5 is not strictly after t = 1 at line 2");
+    let e = csv_refused("t_in_a_middle_column_bad", "e3,e1,t,e4,e2\n1,1,x,0,0\n");
+    assert_eq!(e.location, line(2));
+    has(&e, "column `t`: `x` is not a number; expected a time");
+}
+
+#[test]
+fn mixed_plain_and_band_edges_enclose_like_the_all_band_file() {
+    // e1 and e3 plain, e2 and e4 banded; in the all-band file the plain ones are lo = hi.
+    let all_band = ok(
+        "all_band",
+        NET,
+        "t,e1_lo,e1_hi,e2_lo,e2_hi,e3_lo,e3_hi,e4_lo,e4_hi\n\
+         0,0.1,0.1,0.2,0.3,1,1,0,0.5\n1,2.5,2.5,0,0.1,0.3,0.3,1,1.25\n",
+    );
+    let mixed = ok(
+        "mixed_plain_and_band",
+        NET,
+        "e4_hi,t,e2_lo,e1,e3,e2_hi,e4_lo\n\
+         0.5,0,0.2,0.1,1,0.3,0\n1.25,1,0,2.5,0.3,0.1,1\n",
+    );
+    assert_eq!(samples_of(&mixed), samples_of(&all_band));
+    let s = &mixed.signals;
+    // The exact enclosures, independently: 0.1 and 0.3 are [pred, nearest]
+    // (0.1 → 0.1000000000000000055…, 0.3 → 0.2999999999999999888…: [0.3, succ(0.3)]).
+    assert_eq!(
+        (s.weights[0][0].inf(), s.weights[0][0].sup()),
+        (0.09999999999999999, 0.1)
+    );
+    assert_eq!(
+        (s.weights[1][2].inf(), s.weights[1][2].sup()),
+        (0.3, 0.30000000000000004)
+    );
+    // e2 on row 1 is the hull of [0.2] and [0.3]: 0.2 → 0.2000000000000000111…
+    assert_eq!(
+        (s.weights[0][1].inf(), s.weights[0][1].sup()),
+        (0.19999999999999998, 0.30000000000000004)
+    );
+    assert_eq!((s.weights[0][3].inf(), s.weights[0][3].sup()), (0.0, 0.5));
+    assert_eq!(s.nominal[1], [2.5, 0.05, 0.3, 1.125]);
+    // A band for some edge counts as a band file: no relative uncertainty on top.
+    let net = NET.replace("hold = \"zoh\"", "hold = \"zoh\"\nuncertainty = 0.1");
+    let (_, e) = refused(
+        "mixed_with_uncertainty",
+        &net,
+        "t,e1,e2,e3,e4_lo,e4_hi\n0,1,1,1,1,2\n",
+    );
+    has(&e, "cannot be combined");
+}
+
+/// Runs `pecert certify` on the network at `path`: (exit code, stderr).
+fn certify_cli(path: &Path) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pecert"))
+        .arg("certify")
+        .arg(path)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A header error: exit 2 from the CLI, naming the CSV file, line 1 and the column.
+fn header_error(test: &str, csv: &str, column: usize, phrase: &str) {
+    let e = csv_refused(test, csv);
+    assert_eq!(e.location, at_col(1, column), "{test}: {e}");
+    has(&e, phrase);
+    let path = write(&format!("{test}_cli"), NET, csv);
+    let (code, stderr) = certify_cli(&path);
+    assert_eq!(code, Some(2), "{test}: {stderr}");
+    let located = format!("{}:1:{column}: ", csv_of(&path).display());
+    assert!(
+        stderr.contains(&located),
+        "{test}: expected {located:?} in {stderr}"
+    );
+    assert!(stderr.contains(phrase), "{test}: {stderr}");
+}
+
+#[test]
+fn half_a_band_pair_is_refused_naming_the_column() {
+    header_error(
+        "half_pair_lo",
+        "t,e1_lo,e2,e3,e4\n0,1,0,1,0\n",
+        3,
+        "e1_lo without e1_hi: give both e1_lo and e1_hi, or one column e1",
+    );
+    header_error(
+        "half_pair_hi",
+        "t,e1,e2,e3,e4_hi\n0,1,0,1,0\n",
+        12,
+        "e4_hi without e4_lo: give both e4_lo and e4_hi, or one column e4",
+    );
+}
+
+#[test]
+fn plain_and_band_columns_for_one_edge_are_refused() {
+    header_error(
+        "plain_and_band",
+        "t,e1,e2,e3,e4,e2_lo,e2_hi\n0,1,0,1,0,0,0\n",
+        15,
+        "edge `e2` has both a plain column `e2` and a band column `e2_lo`: give one column \
+         e2, or both e2_lo and e2_hi, not both",
+    );
+    // The later of the two columns is the one named, whichever comes first.
+    header_error(
+        "band_then_plain",
+        "t,e3_hi,e1,e2,e3,e4\n0,1,0,1,0,0\n",
+        15,
+        "edge `e3` has both a plain column `e3` and a band column `e3_hi`",
+    );
+}
+
+#[test]
+fn a_duplicated_column_is_refused_naming_it() {
+    header_error(
+        "duplicate_t",
+        "t,e1,e2,t,e3,e4\n0,1,0,0,1,0\n",
+        9,
+        "column `t` appears more than once in the header (columns 1 and 4); give each column once",
+    );
+    header_error(
+        "duplicate_band_column",
+        "t,e1,e2_lo,e2_hi,e3,e4,e2_lo\n0,1,0,0,1,0,0\n",
+        24,
+        "column `e2_lo` appears more than once in the header (columns 3 and 7)",
+    );
 }

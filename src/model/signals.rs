@@ -59,7 +59,7 @@ pub struct Samples {
     pub weights: Vec<Vec<Interval>>,
     /// Nearest binary64 of each cell (or the midpoint of `lo` and `hi`), never negative.
     pub nominal: Vec<Vec<f64>>,
-    /// True when the file gave `<edge>_lo,<edge>_hi` columns instead of one per edge.
+    /// True when the file gave `<edge>_lo,<edge>_hi` columns for at least one edge.
     pub banded: bool,
     /// 1-based line of each sample row (for messages about `times[i]`).
     pub lines: Vec<usize>,
@@ -77,8 +77,8 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// Parses a signals CSV (`bytes`, named `file` in errors) for a graph whose edges are called
 /// `edges`, in order.
 ///
-/// The header is `t` followed by either every edge name once, in any order, or
-/// `<edge>_lo,<edge>_hi` for every edge (any order). Every row has as many cells as the
+/// The header has a column `t` and, for each edge `e`, either one column `e` or the two
+/// columns `e_lo,e_hi` (chosen edge by edge), every column once, in any order. Every row has as many cells as the
 /// header; cells are decimals (surrounding blanks ignored), weights non-negative and finite,
 /// `t` strictly increasing *as enclosures* (`inf t_{i+1} > sup t_i`), `lo ≤ hi`. At least one
 /// sample. Blank lines are skipped. Errors name the line (and the column by its header name).
@@ -121,8 +121,10 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
         })?;
         names.push(s.to_string());
     }
-    let layout = Layout::from_header(&names, edges)
-        .map_err(|msg| InputError::line(file, header_line, None, msg))?;
+    let layout = Layout::from_header(&names, edges).map_err(|(k, msg)| {
+        let col = k.and_then(|k| cell_columns(bytes, header_line)?.get(k).copied());
+        InputError::line(file, header_line, col, msg)
+    })?;
 
     let mut out = Samples {
         times: Vec::new(),
@@ -159,7 +161,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
                     format!("column `{}` is not valid UTF-8", excerpt(&names[k])),
                 )
             })?;
-            parse_cell(text, k == 0).map_err(|msg| {
+            parse_cell(text, k == layout.t).map_err(|msg| {
                 InputError::line(
                     file,
                     line,
@@ -168,7 +170,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
                 )
             })
         };
-        let t = cell(0)?;
+        let t = cell(layout.t)?;
         if let (Some(prev), Some(&prev_line)) = (out.times.last(), out.lines.last()) {
             if t.enclosure.inf() <= prev.enclosure.sup() {
                 return Err(InputError::line(
@@ -178,7 +180,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
                     format!(
                         "t = {} is not strictly after t = {} at line {prev_line}; \
                          times must increase strictly (distinctly, at binary64 precision)",
-                        cell_text(&rec, 0),
+                        cell_text(&rec, layout.t),
                         prev.nearest,
                     ),
                 ));
@@ -353,53 +355,117 @@ enum Cols {
     LoHi(usize, usize),
 }
 
-/// Which CSV columns hold which edge.
+/// Which CSV columns hold the time and which hold each edge.
 struct Layout {
+    /// The column of `t`.
+    t: usize,
     cols: Vec<Cols>,
+    /// Some edge has a `_lo`/`_hi` pair.
     banded: bool,
 }
 
+/// A header problem: the message and the 0-based column it is about, if one.
+type HeaderError = (Option<usize>, String);
+
 impl Layout {
-    fn from_header(names: &[String], edges: &[String]) -> Result<Layout, String> {
-        if names.first().map(String::as_str) != Some("t") {
-            return Err(format!(
-                "the first column must be `t`, found `{}`; expected a header `t,<edge names>`",
-                excerpt(names.first().map(String::as_str).unwrap_or(""))
-            ));
-        }
-        let cols = &names[1..];
-        for (k, c) in cols.iter().enumerate() {
-            if c == "t" || cols[..k].contains(c) {
-                return Err(format!(
-                    "column `{}` appears more than once in the header",
-                    excerpt(c)
+    /// The header's layout: a column `t` anywhere, and for each edge `e` either one column
+    /// `e` or the two columns `e_lo`, `e_hi` (any positions, chosen edge by edge). A column
+    /// named like an edge is that edge's plain column, before it is read as `<edge>_lo`.
+    fn from_header(names: &[String], edges: &[String]) -> Result<Layout, HeaderError> {
+        for (k, c) in names.iter().enumerate() {
+            if let Some(j) = names[..k].iter().position(|d| d == c) {
+                return Err((
+                    Some(k),
+                    format!(
+                        "column `{}` appears more than once in the header (columns {} and {}); \
+                         give each column once",
+                        excerpt(c),
+                        j + 1,
+                        k + 1
+                    ),
                 ));
             }
         }
-        let index = |name: &str| cols.iter().position(|c| c == name).map(|k| k + 1);
-        // Plain layout when any column is an edge name or none looks like `_lo`/`_hi`.
-        let plain = edges.iter().any(|e| index(e).is_some())
-            || !cols
-                .iter()
-                .any(|c| c.ends_with("_lo") || c.ends_with("_hi"));
-        let expected: Vec<String> = if plain {
-            edges.to_vec()
-        } else {
-            edges
-                .iter()
-                .flat_map(|e| [format!("{e}_lo"), format!("{e}_hi")])
-                .collect()
-        };
-        let missing: Vec<&str> = expected
-            .iter()
-            .filter(|e| index(e).is_none())
-            .map(String::as_str)
-            .collect();
-        let unexpected: Vec<&str> = cols
-            .iter()
-            .filter(|c| !expected.contains(c))
-            .map(String::as_str)
-            .collect();
+        let index = |name: &str| names.iter().position(|c| c == name);
+        let t = index("t");
+        let mut used = vec![false; names.len()];
+        if let Some(k) = t {
+            used[k] = true;
+        }
+        let mut cols = Vec::with_capacity(edges.len());
+        let mut missing: Vec<&str> = Vec::new();
+        if t.is_none() {
+            missing.push("t");
+        }
+        // Per edge: one plain column or a whole pair, not both, not half a pair.
+        let mut conflict: Option<HeaderError> = None;
+        for e in edges {
+            let plain = index(e);
+            let (lo_name, hi_name) = (format!("{e}_lo"), format!("{e}_hi"));
+            // `<e>_lo` counts as e's band only when it is not itself an edge's name.
+            let band = |n: &str| index(n).filter(|_| !edges.iter().any(|d| d == n));
+            let (lo, hi) = (band(&lo_name), band(&hi_name));
+            for k in [plain, lo, hi].into_iter().flatten() {
+                used[k] = true;
+            }
+            let problem = match (plain, lo, hi) {
+                (Some(k), None, None) => {
+                    cols.push(Cols::One(k));
+                    None
+                }
+                (None, Some(kl), Some(kh)) => {
+                    cols.push(Cols::LoHi(kl, kh));
+                    None
+                }
+                (None, None, None) => {
+                    missing.push(e);
+                    None
+                }
+                (Some(k), l, h) => {
+                    // `l` or `h` is set (the plain-only case matched above).
+                    let (kb, nb) = match l {
+                        Some(kl) => (kl, &lo_name),
+                        None => (h.unwrap_or(k), &hi_name),
+                    };
+                    Some((
+                        Some(k.max(kb)),
+                        format!(
+                            "edge `{e}` has both a plain column `{e}` and a band column `{nb}`: \
+                             give one column {e}, or both {lo_name} and {hi_name}, not both",
+                            e = excerpt(e),
+                            nb = excerpt(nb),
+                            lo_name = excerpt(&lo_name),
+                            hi_name = excerpt(&hi_name),
+                        ),
+                    ))
+                }
+                (None, Some(k), None) | (None, None, Some(k)) => {
+                    let (have, lack) = if lo.is_some() {
+                        (&lo_name, &hi_name)
+                    } else {
+                        (&hi_name, &lo_name)
+                    };
+                    Some((
+                        Some(k),
+                        format!(
+                            "{} without {}: give both {} and {}, or one column {}",
+                            excerpt(have),
+                            excerpt(lack),
+                            excerpt(&lo_name),
+                            excerpt(&hi_name),
+                            excerpt(e)
+                        ),
+                    ))
+                }
+            };
+            if conflict.is_none() {
+                conflict = problem;
+            }
+        }
+        if let Some(c) = conflict {
+            return Err(c);
+        }
+        let unexpected: Vec<usize> = (0..names.len()).filter(|&k| !used[k]).collect();
         if !missing.is_empty() || !unexpected.is_empty() {
             let mut parts = Vec::new();
             if !missing.is_empty() {
@@ -408,35 +474,44 @@ impl Layout {
             if !unexpected.is_empty() {
                 parts.push(format!(
                     "unexpected {}",
-                    list_excerpt(unexpected.iter().copied())
+                    list_excerpt(unexpected.iter().map(|&k| names[k].as_str()))
                 ));
             }
-            let want = if plain {
-                "`t` and one column per edge"
-            } else {
-                "`t` and `<edge>_lo,<edge>_hi` for every edge"
-            };
-            return Err(format!(
-                "header columns do not match the edges ({}); expected {want}",
-                parts.join("; ")
+            return Err((
+                unexpected.first().copied(),
+                format!(
+                    "header columns do not match the edges ({}); expected a column `t` and, \
+                     for each edge, one column `<edge>` or the two columns \
+                     `<edge>_lo,<edge>_hi` (any order)",
+                    parts.join("; ")
+                ),
             ));
         }
-        let cols = edges
-            .iter()
-            .map(|e| {
-                if plain {
-                    Cols::One(index(e).expect("checked"))
-                } else {
-                    Cols::LoHi(
-                        index(&format!("{e}_lo")).expect("checked"),
-                        index(&format!("{e}_hi")).expect("checked"),
-                    )
-                }
-            })
-            .collect();
+        let banded = cols.iter().any(|c| matches!(c, Cols::LoHi(..)));
         Ok(Layout {
+            t: t.expect("checked"),
             cols,
-            banded: !plain,
+            banded,
         })
     }
+}
+
+/// The 1-based character column where each cell of line `line` (1-based) of `bytes` starts,
+/// when the line is plain (no quotes, valid UTF-8; a byte-order mark is not counted).
+fn cell_columns(bytes: &[u8], line: usize) -> Option<Vec<usize>> {
+    let text = bytes.split(|&b| b == b'\n').nth(line.checked_sub(1)?)?;
+    let text = std::str::from_utf8(text).ok()?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if text.contains('"') {
+        return None;
+    }
+    let mut out = vec![1];
+    let mut col = 1;
+    for ch in text.chars() {
+        col += 1;
+        if ch == ',' {
+            out.push(col);
+        }
+    }
+    Some(out)
 }
