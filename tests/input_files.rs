@@ -500,7 +500,11 @@ fn long_garbage_line_gives_a_short_message() {
     // A CSV header.
     std::fs::write(dir.join("w.csv"), format!("{garbage},e1\n0,1\n")).unwrap();
     let run = pecert(&dir, &["certify", s(&net)]);
-    expect(&run, 2, &["w.csv:1", "the first column must be `t`", "…"]);
+    expect(
+        &run,
+        2,
+        &["w.csv:1:1:", "missing t, e2", "unexpected xxx", "…"],
+    );
     assert!(longest_line(&run.text) < 300, "{}", run.text);
     // Many header columns.
     let cols: Vec<String> = (0..20_000).map(|i| format!("c{i}")).collect();

@@ -480,9 +480,8 @@ impl Layout {
             return Err((
                 unexpected.first().copied(),
                 format!(
-                    "header columns do not match the edges ({}); expected a column `t` and, \
-                     for each edge, one column `<edge>` or the two columns \
-                     `<edge>_lo,<edge>_hi` (any order)",
+                    "header columns do not match the edges ({}); expected `t` and, per edge, \
+                     `<edge>` or `<edge>_lo,<edge>_hi`",
                     parts.join("; ")
                 ),
             ));
