@@ -304,7 +304,8 @@ pub fn certificate_json(cert: &Certificate) -> Result<String, String> {
             "the certificate holds a non-finite number at `{at}`; it is not written"
         ));
     }
-    let mut text = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+    // Written from the struct, not the map, so the keys keep the format's order.
+    let mut text = serde_json::to_string_pretty(cert).map_err(|e| e.to_string())?;
     text.push('\n');
     Ok(text)
 }
