@@ -340,17 +340,9 @@ pub fn gramian_rate(
     if !(est > 0.0) {
         return None;
     }
-    let mut delta = 1e-12;
-    let gamma = loop {
-        let g = est * (1.0 - delta);
-        if g > 0.0 && phi.iter().all(|f| prove_gramian(&net.graph, coords, f, g)) {
-            break g;
-        }
-        delta *= 4.0;
-        if delta >= 1.0 {
-            return None;
-        }
-    };
+    let gamma = back_off_gamma(est, |g| {
+        phi.iter().all(|f| prove_gramian(&net.graph, coords, f, g))
+    })?;
     let (q, rate, constant) =
         gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window, waits);
     (!rate.is_empty()).then_some(GramianRate {
@@ -531,21 +523,10 @@ pub fn gramian_rate_centred(
     if !(est > 0.0) {
         return None;
     }
-    let mut delta = 1e-12;
-    let gamma = loop {
-        let g = est * (1.0 - delta);
-        if g > 0.0
-            && ct
-                .iter()
-                .all(|c| prove_gramian_centred(&net.graph, coords, &c.centre, c.eps, g))
-        {
-            break g;
-        }
-        delta *= 4.0;
-        if delta >= 1.0 {
-            return None;
-        }
-    };
+    let gamma = back_off_gamma(est, |g| {
+        ct.iter()
+            .all(|c| prove_gramian_centred(&net.graph, coords, &c.centre, c.eps, g))
+    })?;
     let (q, rate, constant) =
         gramian_rate_formula(gamma, paper.lambda_min, paper.lambda_max, window, waits);
     (!rate.is_empty()).then_some(GramianRate {
@@ -555,6 +536,20 @@ pub fn gramian_rate_centred(
         rate,
         constant,
     })
+}
+
+/// The largest `γ = est·(1 − δ)` that `proves` accepts, `δ` growing from 1e-12 by factors of
+/// 4 (at most 20 proofs); `None` when none below `est` is proved.
+fn back_off_gamma(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
+    let mut delta = 1e-12;
+    while delta < 1.0 {
+        let g = est * (1.0 - delta);
+        if g > 0.0 && proves(g) {
+            return Some(g);
+        }
+        delta *= 4.0;
+    }
+    None
 }
 
 /// The better (larger proved lower end of the rate) of two proved results.

@@ -2,6 +2,8 @@
 
 use std::path::{Component, Path, PathBuf};
 
+use crate::model::read::normalize;
+
 use crate::app::Optimized;
 use crate::bounds::paper_best::PaperBest;
 use crate::bounds::transition::{ContractionRate, PeriodicClaim, TransitionRates};
@@ -266,20 +268,6 @@ pub fn relative_path(target: &Path, base: &Path) -> PathBuf {
     }
     for c in &tc[common..] {
         out.push(c.as_os_str());
-    }
-    out
-}
-
-fn normalize(p: &Path) -> PathBuf {
-    let mut out = PathBuf::new();
-    for c in p.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir => {
-                out.pop();
-            }
-            other => out.push(other.as_os_str()),
-        }
     }
     out
 }

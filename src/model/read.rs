@@ -232,7 +232,7 @@ impl Confinement {
 
 /// `path` (absolute) with `.` dropped and `..` applied to the names before it, without
 /// consulting the file system.
-fn normalize(path: &Path) -> PathBuf {
+pub fn normalize(path: &Path) -> PathBuf {
     let mut out = PathBuf::new();
     for c in path.components() {
         match c {
