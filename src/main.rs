@@ -13,7 +13,11 @@ use pecert::report::progress::{enabled, Spinner};
 #[command(
     name = "pecert",
     version,
-    about = "Certified consensus convergence rates for time-varying networks"
+    about = "Certified consensus convergence rates for time-varying networks",
+    after_help = "Exit codes:\n  0  done; every claim checked holds\n  1  a claim was refused, or \
+                  an input changed since its certificate was written (simulate: an envelope was \
+                  crossed)\n  2  bad input: a file cannot be read or parsed, or an argument is \
+                  invalid"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -138,11 +142,23 @@ enum Command {
     },
     /// Write a fixture's input files.
     Fixture {
-        /// Which fixture: `paper`, `switching` or `finite-log`.
-        which: String,
+        /// Which fixture.
+        #[arg(value_enum)]
+        which: FixtureName,
         /// Folder to write network.toml and weights.csv into.
         dir: PathBuf,
     },
+}
+
+/// The fixtures `pecert fixture` can write.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum FixtureName {
+    /// The paper's 4-agent example.
+    Paper,
+    /// Piecewise-constant graphs, none connected on its own (the paper's corollary).
+    Switching,
+    /// A finite, irregularly sampled log.
+    FiniteLog,
 }
 
 fn main() -> ExitCode {
@@ -326,8 +342,14 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Fixture { which, dir } => match which.as_str() {
-            "paper" => match pecert::model::fixture::write_paper_fixture(&dir) {
+        Command::Fixture { which, dir } => {
+            use pecert::model::fixture;
+            let written = match which {
+                FixtureName::Paper => fixture::write_paper_fixture(&dir),
+                FixtureName::Switching => fixture::write_switching_fixture(&dir),
+                FixtureName::FiniteLog => fixture::write_finite_log_fixture(&dir),
+            };
+            match written {
                 Ok(()) => {
                     println!("wrote {}/network.toml and weights.csv", dir.display());
                     exit::OK
@@ -336,31 +358,8 @@ fn main() -> ExitCode {
                     eprintln!("pecert: {}: {e}", dir.display());
                     exit::BAD_INPUT
                 }
-            },
-            "switching" | "finite-log" => {
-                let res = if which == "switching" {
-                    pecert::model::fixture::write_switching_fixture(&dir)
-                } else {
-                    pecert::model::fixture::write_finite_log_fixture(&dir)
-                };
-                match res {
-                    Ok(()) => {
-                        println!("wrote {}/network.toml and weights.csv", dir.display());
-                        exit::OK
-                    }
-                    Err(e) => {
-                        eprintln!("pecert: {}: {e}", dir.display());
-                        exit::BAD_INPUT
-                    }
-                }
             }
-            other => {
-                eprintln!(
-                    "pecert: unknown fixture `{other}` (known: paper, switching, finite-log)"
-                );
-                exit::BAD_INPUT
-            }
-        },
+        }
     };
     ExitCode::from(code as u8)
 }

@@ -265,3 +265,38 @@ fn cli_window_override_not_positive() {
         &["command line", "--window", "> 0", "found -2.5"],
     );
 }
+
+/// `pecert fixture WHICH` takes one of the known names (a clap value enum): anything else is
+/// exit 2 listing the possible values.
+#[test]
+fn unknown_fixture_lists_the_possible_values() {
+    let dir = std::env::temp_dir().join(format!("pecert-cli-fixture-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
+        .args(["fixture", "nope"])
+        .arg(&dir)
+        .output()
+        .expect("run pecert");
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("paper, switching, finite-log"), "{stderr}");
+    assert!(!dir.exists(), "nothing is written for an unknown fixture");
+}
+
+/// The exit codes are part of the contract, so `--help` states them.
+#[test]
+fn help_states_the_exit_codes() {
+    let out = Command::new(env!("CARGO_BIN_EXE_pecert"))
+        .arg("--help")
+        .output()
+        .expect("run pecert");
+    assert_eq!(out.status.code(), Some(0));
+    let help = String::from_utf8_lossy(&out.stdout);
+    for line in [
+        "Exit codes:",
+        "  0  done",
+        "  1  a claim was refused",
+        "  2  bad input",
+    ] {
+        assert!(help.contains(line), "`{line}` missing from --help:\n{help}");
+    }
+}
