@@ -274,11 +274,7 @@ fn periodic_unproved(a: &IMatrix) -> String {
 
 /// Why `rates.gramian` was not proved: the float `γ` of the worst grid window.
 fn gramian_unproved(net: &Network, paper: &PaperAnalysis, phi: &[IMatrix]) -> String {
-    let coords = &paper.coords;
-    let dt = tree_incidence(&net.graph, coords).mid();
-    let p = coords.p();
-    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
-    let le2 = &le * &le;
+    let (dt, le, le2) = gramian_floats(net, paper);
     let worst = phi
         .iter()
         .map(|f| {
@@ -316,6 +312,19 @@ pub fn grid_transitions(
     (grid, phi)
 }
 
+/// The float matrices of the gramian proposals: `D_T`, `L_e` and `L_e²` of the tree.
+fn gramian_floats(
+    net: &Network,
+    paper: &PaperAnalysis,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let coords = &paper.coords;
+    let dt = tree_incidence(&net.graph, coords).mid();
+    let p = coords.p();
+    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
+    let le2 = &le * &le;
+    (dt, le, le2)
+}
+
 /// The exact-gramian rate: the largest `γ` with `‖δ₀‖² − ‖Φ_jδ₀‖² ≥ γ‖x_T₀‖²` for every
 /// grid window (float generalised eigenvalue of `(L_e − BᵀB, L_e²)`, `B = Φ_j D_T`), proved.
 pub fn gramian_rate(
@@ -326,10 +335,7 @@ pub fn gramian_rate(
     waits: u32,
 ) -> Option<GramianRate> {
     let coords = &paper.coords;
-    let dt = tree_incidence(&net.graph, coords).mid();
-    let p = coords.p();
-    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
-    let le2 = &le * &le;
+    let (dt, le, le2) = gramian_floats(net, paper);
     let est = phi
         .iter()
         .map(|f| {
@@ -505,10 +511,7 @@ pub fn gramian_rate_centred(
     waits: u32,
 ) -> Option<GramianRate> {
     let coords = &paper.coords;
-    let dt = tree_incidence(&net.graph, coords).mid();
-    let p = coords.p();
-    let le = DMatrix::from_fn(p, p, |a, b| coords.le[a][b] as f64);
-    let le2 = &le * &le;
+    let (dt, le, le2) = gramian_floats(net, paper);
     let est = ct
         .iter()
         .map(|c| {
