@@ -84,7 +84,7 @@ const ADAPTIVE_PROBES: usize = 24;
 pub const MAX_LOCAL_TREES: usize = 4_000;
 pub const MAX_LOCAL_MOVES: usize = 200;
 /// Work budget of the local search: most gramian evaluations (one `∫w` vector, one `p × p`
-/// gramian and its tests) over the whole local search and the searches on its winner. When
+/// gramian and its tests; a block test of `Search::scan` counts as one) over the whole local search and the searches on its winner. When
 /// it runs out the local search stops at its current tree and the branch and bound returns its
 /// incumbent (a fully scanned pair); the search is then bounded, not a local optimum
 /// ([`PaperBest::budget_exhausted`]). The exhaustive search has no budget.
@@ -750,6 +750,7 @@ struct Search<'a> {
     mat_hi: Vec<f64>,
     chol: Vec<f64>,
     starts: Vec<f64>,
+    cands: Vec<f64>,
 }
 
 impl<'a> Search<'a> {
@@ -803,6 +804,7 @@ impl<'a> Search<'a> {
             mat_hi: vec![0.0; p * p],
             chol: vec![0.0; p * p],
             starts: Vec::new(),
+            cands: Vec::new(),
         }
     }
 
@@ -940,51 +942,100 @@ impl<'a> Search<'a> {
 
     /// Float rate of (tree, window `j`) over every breakpoint start, or `None` as soon as it
     /// is provably (in floats) at most `floor`.
+    ///
+    /// The probes are taken one by one; the breakpoint starts, sorted, by blocks
+    /// ([`Search::block_clear`]): one test for a block whose every start surely leaves `μ₁`
+    /// and `μ₂` where they are, halved when that test fails, down to single starts.
     fn scan(&mut self, tree: &TreeF, j: usize, floor: f64) -> Option<f64> {
         self.scans += 1;
         let t = self.windows[j];
         let p = tree.p;
-        let mut starts = std::mem::take(&mut self.starts);
-        starts.clear();
-        starts.extend(
+        let mut probes = std::mem::take(&mut self.starts);
+        probes.clear();
+        probes.extend(
             self.adaptive
                 .iter()
                 .chain(&self.fixed_probes)
                 .copied()
                 .filter(|&s| self.sig.in_domain(s, t)),
         );
-        let probes = starts.len();
-        let mut cands = Vec::new();
+        let mut cands = std::mem::take(&mut self.cands);
         self.sig.starts(t, &mut cands);
-        starts.extend_from_slice(&cands);
+        cands.sort_unstable_by(f64::total_cmp);
+        cands.dedup();
         let mut ex = Extremes::new();
-        let mut result = None;
-        let mut aborted = false;
         let kill = Kill { tree, t, floor };
-        for (i, &s) in starts.iter().enumerate() {
-            self.gramian_at(tree, s, t, true, true);
-            let pushed = self.push(&mut ex, p, s, true, true, kill);
-            if pushed == Pushed::Killed
+        // `Some(killer)` when the pair is dismissed (`killer`: a breakpoint start, kept as a
+        // probe since it likely dismisses its neighbours' pairs too).
+        let mut aborted: Option<Option<f64>> = None;
+        let single = |me: &mut Self, ex: &mut Extremes, s: f64| -> bool {
+            me.gramian_at(tree, s, t, true, true);
+            let pushed = me.push(ex, p, s, true, true, kill);
+            pushed == Pushed::Killed
                 || (pushed == Pushed::Moved && tree.rate(ex.mu1, ex.mu2, t) <= floor)
-            {
-                aborted = true;
-                // Keep the start that killed this pair: it likely kills its neighbours.
-                if i >= probes {
-                    result = Some(s);
-                }
+        };
+        for &s in &probes {
+            if single(self, &mut ex, s) {
+                aborted = Some(None);
                 break;
             }
         }
-        self.starts = starts;
-        if let Some(s) = result {
-            self.add_probe(s);
+        if aborted.is_none() {
+            let mut stack = initial_blocks(&cands, t);
+            while let Some((a, b)) = stack.pop() {
+                if b - a == 1 {
+                    if single(self, &mut ex, cands[a]) {
+                        aborted = Some(Some(cands[a]));
+                        break;
+                    }
+                    continue;
+                }
+                if self.block_clear(tree, &cands[a..b], t, &ex) {
+                    continue;
+                }
+                let mid = a + (b - a) / 2;
+                stack.push((mid, b));
+                stack.push((a, mid));
+            }
         }
-        if aborted {
+        self.starts = probes;
+        self.cands = cands;
+        if let Some(killer) = aborted {
+            if let Some(s) = killer {
+                self.add_probe(s);
+            }
             return None;
         }
         self.add_probe(ex.arg1);
         self.add_probe(ex.arg2);
         Some(tree.rate(ex.mu1, ex.mu2, t))
+    }
+
+    /// True when no start `s` of the sorted block `starts` can move the running extremes (in
+    /// floats): the window `[s, s + t]` contains the intersection `[s_last, s_first + t]`
+    /// and lies in the union `[s_first, s_last + t]`, and `∫w ≥ 0`, so
+    /// `M_∩ ⪯ M(s) ⪯ M_∪` (Loewner order); `M_∩ − μ₁I ≻ 0` and `μ₂I − M_∪ ≻ 0` then hold
+    /// `λ_min(M(s)) > μ₁` and `λ_max(M(s)) < μ₂` for the whole block. (With bands, `μ₁` is
+    /// taken from the lower and `μ₂` from the upper signal, as for single starts.)
+    fn block_clear(&mut self, tree: &TreeF, starts: &[f64], t: f64, ex: &Extremes) -> bool {
+        let (first, last) = (starts[0], starts[starts.len() - 1]);
+        let span = last - first;
+        if !(span < t) || !ex.mu1.is_finite() || !ex.mu2.is_finite() {
+            return false;
+        }
+        let p = tree.p;
+        self.evaluations += 1;
+        self.sig
+            .integrals(0, last, t - span, &mut self.tmp, &mut self.ints);
+        tree.gramian(&self.ints, &mut self.mat);
+        if !shifted_pd(&self.mat, p, ex.mu1, false, &mut self.chol) {
+            return false;
+        }
+        let top = self.sig.bands.len() - 1;
+        self.sig
+            .integrals(top, first, t + span, &mut self.tmp, &mut self.ints);
+        tree.gramian(&self.ints, &mut self.mat);
+        shifted_pd(&self.mat, p, ex.mu2, true, &mut self.chol)
     }
 
     /// Best-first branch and bound over `trees × windows`, starting from `incumbent`.
@@ -1141,6 +1192,29 @@ impl<'a> Search<'a> {
         }
         (cur, visited.len(), best)
     }
+}
+
+/// Most starts in one block of [`Search::scan`], and the most a block may span, as a
+/// fraction of the window (the intersection window of a wider block loses too much of the
+/// gramian to clear anything near the extremes).
+const BLOCK_STARTS: usize = 64;
+const BLOCK_SPAN: f64 = 1.0 / 16.0;
+
+/// The first blocks of sorted `starts` for windows of length `t`: consecutive runs of at most
+/// [`BLOCK_STARTS`] starts spanning at most `BLOCK_SPAN · t`, as a stack (first block on top).
+fn initial_blocks(starts: &[f64], t: f64) -> Vec<(usize, usize)> {
+    let mut blocks = Vec::new();
+    let mut a = 0;
+    while a < starts.len() {
+        let mut b = a + 1;
+        while b < starts.len() && b - a < BLOCK_STARTS && starts[b] - starts[a] <= BLOCK_SPAN * t {
+            b += 1;
+        }
+        blocks.push((a, b));
+        a = b;
+    }
+    blocks.reverse();
+    blocks
 }
 
 /// Tree edges on the path between `u` and `v` in the spanning tree `tree`.

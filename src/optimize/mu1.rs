@@ -2,9 +2,10 @@
 //! `M_j` is diagonal). Its dual weights name the binding windows — the bottlenecks of
 //! persistence. The value is then proved over *all* breakpoints by the interval layer.
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use crate::model::Network;
+use crate::rigor::eigen::{sym_eigen, sym_eigenvalues};
 use crate::rigor::pe::{prove_mu1_at_least, WindowProblem};
 
 use super::lmi::{solve, Block, Problem, SolverRun, SolverSettings};
@@ -40,10 +41,7 @@ pub struct Mu1Result {
 pub fn mu1_program(net: &Network, pb: &WindowProblem<'_>, settings: &SolverSettings) -> Mu1Result {
     let cands = pb.candidates();
     let mats: Vec<DMatrix<f64>> = cands.iter().map(|&s| pb.gramian(s).mid()).collect();
-    let lmin: Vec<f64> = mats
-        .iter()
-        .map(|m| SymmetricEigen::new(m.clone()).eigenvalues.min())
-        .collect();
+    let lmin: Vec<f64> = mats.iter().map(|m| sym_eigenvalues(m.clone())[0]).collect();
     let best = lmin.iter().copied().fold(f64::INFINITY, f64::min);
     // Keep the problem small: only windows near binding (and distinct matrices).
     let mut keep: Vec<usize> = Vec::new();
@@ -117,16 +115,9 @@ pub fn mu1_program(net: &Network, pb: &WindowProblem<'_>, settings: &SolverSetti
         .zip(&weights)
         .filter(|(_, &w)| total > 0.0 && w / total > 1e-4)
         .map(|(&j, &w)| {
-            let eig = SymmetricEigen::new(mats[j].clone());
-            let (imin, _) =
-                eig.eigenvalues
-                    .iter()
-                    .enumerate()
-                    .fold(
-                        (0, f64::INFINITY),
-                        |acc, (i, &v)| if v < acc.1 { (i, v) } else { acc },
-                    );
-            let v = eig.eigenvectors.column(imin);
+            // Ascending: column 0 belongs to λ_min.
+            let (_, vecs) = sym_eigen(mats[j].clone());
+            let v = vecs.column(0);
             let mut weakest: Vec<(String, f64)> = (0..p)
                 .map(|a| (net.graph.edges[pb.coords.tree[a]].name.clone(), v[a] * v[a]))
                 .filter(|(_, s)| *s > 0.05)

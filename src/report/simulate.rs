@@ -16,11 +16,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use crate::app::Certified;
 use crate::model::network::COMMAND_LINE;
 use crate::model::{InputError, Network};
+use crate::rigor::eigen::sym_eigen;
 
 /// Relative tolerance of the envelope check: the float simulation's own rounding (≈ n·10⁻¹⁶
 /// per segment, relative to `‖δ‖`) stays far below this for any horizon a plot can show.
@@ -147,8 +148,8 @@ impl Segment {
                 l[(a, b)] -= w[e];
                 l[(b, a)] -= w[e];
             }
-            let se = SymmetricEigen::new(l);
-            (se.eigenvectors, se.eigenvalues)
+            let (vals, vecs) = sym_eigen(l);
+            (vecs, DVector::from_vec(vals))
         });
         Segment { eig, full: None, h }
     }

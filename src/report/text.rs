@@ -236,6 +236,8 @@ pub fn certify_text(c: &Certified) -> String {
             b.trees_searched,
             if b.exhaustive {
                 ": every spanning tree"
+            } else if b.budget_exhausted {
+                " by local search, stopped by its work budget before a local optimum"
             } else {
                 " by local search"
             },

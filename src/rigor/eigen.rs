@@ -47,8 +47,8 @@ pub fn float_eigen(a_mat: &IMatrix) -> (Vec<f64>, DMatrix<f64>) {
     sym_eigen((&mid + mid.transpose()) * 0.5)
 }
 
-/// Most implicit QR sweeps per eigenvalue in [`sym_eigenvalues`] (nalgebra's default is
-/// unbounded).
+/// Most implicit QL iterations per eigenvalue in [`sym_eigenvalues_rows`] (two or three are
+/// typical: the Wilkinson shift converges cubically).
 const EIGEN_MAX_ITER_PER_ROW: usize = 1_000;
 
 /// The crate's float eigen-decomposition *with vectors* (a proposal): cyclic Jacobi
@@ -118,27 +118,174 @@ pub fn jacobi_eigen(mut a: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     ((0..n).map(|i| a[(i, i)]).collect(), v)
 }
 
-/// Ascending float eigenvalues of a symmetric matrix (a proposal): nalgebra's tridiagonal
-/// QR, values only, with a bounded number of iterations (NaN when it fails or the input is
-/// not finite). The one values-only solver of the crate (PE scans, `paper_best`, the
-/// generalised eigenvalues of the proposers).
+/// Ascending float eigenvalues of a symmetric matrix (a proposal; see
+/// [`sym_eigenvalues_rows`]).
 pub fn sym_eigenvalues(s: DMatrix<f64>) -> Vec<f64> {
     let n = s.nrows();
-    if s.iter().any(|x| !x.is_finite()) {
+    let rows: Vec<f64> = (0..n * n).map(|k| s[(k / n, k % n)]).collect();
+    sym_eigenvalues_rows(&rows, n)
+}
+
+/// Ascending float eigenvalues of the symmetric row-major `n × n` matrix `m` (a proposal, not
+/// a bound): Householder reduction to tridiagonal form without accumulating the
+/// transformations, then the implicit QL iteration with Wilkinson shifts on the tridiagonal
+/// matrix (Golub & Van Loan, *Matrix Computations*, 4th ed., Alg. 8.3.1 and §8.3.5; the QL
+/// form of `tqli` in Press et al., *Numerical Recipes*, §11.4). Backward stable: the values
+/// are those of `m + E` with `‖E‖₂` a modest multiple of `ε‖m‖₂`. An off-diagonal is taken
+/// as zero when it is at most `ε·(|d_i| + |d_{i+1}|)`; at most [`EIGEN_MAX_ITER_PER_ROW`]
+/// iterations per eigenvalue (NaN for all when that is not enough, or when the input is not
+/// finite). The crate's one values-only solver (PE scans, `paper_best`, the proposers);
+/// eigenvectors come from [`sym_eigen`].
+pub fn sym_eigenvalues_rows(m: &[f64], n: usize) -> Vec<f64> {
+    let m = &m[..n * n];
+    if m.iter().any(|x| !x.is_finite()) {
         return vec![f64::NAN; n];
     }
-    match SymmetricEigen::try_new(s, f64::EPSILON, EIGEN_MAX_ITER_PER_ROW * n.max(1)) {
-        Some(e) => {
-            let mut v: Vec<f64> = e.eigenvalues.iter().copied().collect();
-            v.sort_by(f64::total_cmp);
-            v
+    let mut a = m.to_vec();
+    let mut d = vec![0.0; n];
+    let mut e = vec![0.0; n];
+    tridiagonalize(&mut a, n, &mut d, &mut e);
+    if !tridiagonal_ql(&mut d, &mut e) {
+        return vec![f64::NAN; n];
+    }
+    d.sort_by(f64::total_cmp);
+    d
+}
+
+/// Householder tridiagonalisation of the symmetric row-major `a` (both triangles read and
+/// updated, `a` overwritten): diagonal into `d`, the off-diagonal coupling `d[k]`, `d[k + 1]` into
+/// `e[k]` (`e[n − 1] = 0`). Step `k` reflects `x = a[k+1.., k]` onto `−sign(x₀)‖x‖e₁` with
+/// `H = I − βvvᵀ` and updates the trailing block by `A ← A − vwᵀ − wvᵀ`,
+/// `w = βAv − (β²vᵀAv/2)v`.
+fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64]) {
+    let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for k in 0..n.saturating_sub(1) {
+        let x = |i: usize| a[i * n + k];
+        let scale: f64 = (k + 1..n).map(|i| x(i).abs()).fold(0.0, f64::max);
+        if scale == 0.0 {
+            e[k] = 0.0;
+            continue;
         }
-        None => vec![f64::NAN; n],
+        let mut norm2 = 0.0;
+        for i in k + 1..n {
+            v[i] = x(i) / scale;
+            norm2 += v[i] * v[i];
+        }
+        let norm = norm2.sqrt();
+        let alpha = if v[k + 1] > 0.0 { -norm } else { norm };
+        e[k] = alpha * scale;
+        v[k + 1] -= alpha;
+        // vᵀv = ‖x‖² − 2αx₀ + α² = 2(‖x‖² − αx₀) (scaled).
+        let vv = 2.0 * (norm2 - alpha * (v[k + 1] + alpha));
+        if vv == 0.0 {
+            continue;
+        }
+        let beta = 2.0 / vv;
+        // w = βAv over the trailing block (kept symmetric in full: contiguous rows).
+        let vt = &v[k + 1..n];
+        for i in k + 1..n {
+            let row = &a[i * n + k + 1..(i + 1) * n];
+            w[i] = beta * row.iter().zip(vt).map(|(x, y)| x * y).sum::<f64>();
+        }
+        let vw: f64 = (k + 1..n).map(|i| v[i] * w[i]).sum();
+        let half = 0.5 * beta * vw;
+        for i in k + 1..n {
+            w[i] -= half * v[i];
+        }
+        let wt = &w[k + 1..n];
+        for i in k + 1..n {
+            let (vi, wi) = (v[i], w[i]);
+            let row = &mut a[i * n + k + 1..(i + 1) * n];
+            for ((x, &vj), &wj) in row.iter_mut().zip(vt).zip(wt) {
+                *x -= vi * wj + wi * vj;
+            }
+        }
+    }
+    for i in 0..n {
+        d[i] = a[i * n + i];
+    }
+    if n > 0 {
+        e[n - 1] = 0.0;
     }
 }
 
+/// `√(a² + b²)`: directly when the sum of squares is a normal float, else by `hypot`
+/// (libm's `hypot`, which avoids overflow and underflow, costs several times more).
+#[inline]
+fn hyp(a: f64, b: f64) -> f64 {
+    let s = a * a + b * b;
+    if s.is_finite() && s >= f64::MIN_POSITIVE {
+        s.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
+/// Implicit QL with Wilkinson shifts on the symmetric tridiagonal matrix (`d`, `e` as from
+/// [`tridiagonalize`]): `d` becomes the eigenvalues (unsorted). False when some eigenvalue
+/// needs more than [`EIGEN_MAX_ITER_PER_ROW`] iterations.
+fn tridiagonal_ql(d: &mut [f64], e: &mut [f64]) -> bool {
+    let n = d.len();
+    for l in 0..n {
+        let mut iter = 0;
+        loop {
+            let mut m = l;
+            while m + 1 < n {
+                let dd = d[m].abs() + d[m + 1].abs();
+                if e[m].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iter += 1;
+            if iter > EIGEN_MAX_ITER_PER_ROW {
+                return false;
+            }
+            let mut g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            let mut r = hyp(g, 1.0);
+            g = d[m] - d[l] + e[l] / (g + r.copysign(g));
+            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
+            let mut underflow = false;
+            let mut i = m;
+            while i > l {
+                i -= 1;
+                let f = s * e[i];
+                let b = c * e[i];
+                r = hyp(f, g);
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[m] = 0.0;
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - b;
+            }
+            if underflow {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g;
+            e[m] = 0.0;
+        }
+    }
+    d.iter().all(|x| x.is_finite())
+}
+
 /// `(λ_min, λ_max)` of the symmetric row-major `p × p` float matrix `m` (a proposal): closed
-/// forms for `p ≤ 2`, else [`sym_eigenvalues`].
+/// forms for `p ≤ 2`, else the Householder tridiagonal form of [`sym_eigenvalues_rows`] and
+/// bisection on its Sturm counts for the two extremes only ([`sturm_extreme`]; cheaper than
+/// all `p` values by QL). NaN when the input is not finite.
 pub fn float_extremes(m: &[f64], p: usize) -> (f64, f64) {
     match p {
         0 => (f64::NAN, f64::NAN),
@@ -153,10 +300,74 @@ pub fn float_extremes(m: &[f64], p: usize) -> (f64, f64) {
             (lo.min(hi), hi)
         }
         _ => {
-            let ev = sym_eigenvalues(DMatrix::from_row_slice(p, p, &m[..p * p]));
-            (ev[0], ev[p - 1])
+            let m = &m[..p * p];
+            if m.iter().any(|x| !x.is_finite()) {
+                return (f64::NAN, f64::NAN);
+            }
+            let mut a = m.to_vec();
+            let mut d = vec![0.0; p];
+            let mut e = vec![0.0; p];
+            tridiagonalize(&mut a, p, &mut d, &mut e);
+            (sturm_extreme(&d, &e, false), sturm_extreme(&d, &e, true))
         }
     }
+}
+
+/// The smallest (or, with `largest`, the largest) eigenvalue of the symmetric tridiagonal
+/// matrix with diagonal `d` and off-diagonal `e` (`e[i]` couples `i`, `i + 1`), by bisection
+/// on Sturm counts (Golub & Van Loan §8.4.1; the count of eigenvalues below `x` is the number
+/// of negative pivots of the LDLᵀ factorisation of `T − xI`, a zero pivot replaced by a tiny
+/// one as in LAPACK's `dstebz`), from Gershgorin's interval down to a few ulps of `‖T‖`.
+/// The matrix is scaled by a power of two first (exact), so the squares of `e` neither
+/// overflow nor underflow on scale.
+pub fn sturm_extreme(d: &[f64], e: &[f64], largest: bool) -> f64 {
+    let n = d.len();
+    let big = d.iter().chain(e).fold(0.0f64, |a, x| a.max(x.abs()));
+    if big == 0.0 || n == 0 {
+        return if n == 0 { f64::NAN } else { 0.0 };
+    }
+    let k = big.log2().floor() as i32;
+    let scale = 2f64.powi(k);
+    let d: Vec<f64> = d.iter().map(|x| x / scale).collect();
+    let e2: Vec<f64> = e.iter().map(|x| (x / scale) * (x / scale)).collect();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..n {
+        let r = if i > 0 { (e2[i - 1]).sqrt() } else { 0.0 }
+            + if i + 1 < n { e2[i].sqrt() } else { 0.0 };
+        lo = lo.min(d[i] - r);
+        hi = hi.max(d[i] + r);
+    }
+    let tiny = f64::MIN_POSITIVE / f64::EPSILON;
+    // Eigenvalues strictly below `x`.
+    let below = |x: f64| -> usize {
+        let mut count = 0;
+        let mut q = 1.0;
+        for i in 0..n {
+            let off = if i > 0 { e2[i - 1] / q } else { 0.0 };
+            q = d[i] - x - off;
+            if q.abs() < tiny {
+                q = -tiny;
+            }
+            if q < 0.0 {
+                count += 1;
+            }
+        }
+        count
+    };
+    let tol = 2.0 * f64::EPSILON;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) || hi - lo <= tol * lo.abs().max(hi.abs()) {
+            break;
+        }
+        let c = below(mid);
+        if (!largest && c >= 1) || (largest && c >= n) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi) * scale
 }
 
 /// The largest `a` among a few shifts below the float estimate `est` for which `λ_min > a` is
@@ -261,6 +472,80 @@ mod tests {
             sym_eigenvalues(DMatrix::from_element(2, 2, f64::NAN))[0].is_nan(),
             true
         );
+    }
+
+    /// The values-only QL solver against Jacobi (an independent algorithm) on random,
+    /// clustered, diagonal, rank-one and graded matrices of sizes 0 … 40.
+    #[test]
+    fn tridiagonal_ql_matches_jacobi() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for n in (0..=12).chain([20, 29, 40]) {
+            for kind in 0..5 {
+                let mut m = vec![0.0; n * n];
+                for i in 0..n {
+                    for j in 0..=i {
+                        let x = match kind {
+                            0 => rnd(),
+                            1 => f64::from(i == j) * (1.0 + 1e-9 * rnd()) + 1e-12 * rnd(),
+                            2 => f64::from(i == j) * (i % 3) as f64,
+                            3 => 1.0,
+                            _ => rnd() * 10f64.powi(-(i.min(j) as i32)),
+                        };
+                        m[i * n + j] = x;
+                        m[j * n + i] = x;
+                    }
+                }
+                let ql = sym_eigenvalues_rows(&m, n);
+                let (jac, _) = sym_eigen(DMatrix::from_row_slice(n, n, &m));
+                let norm = m.iter().map(|x| x.abs()).sum::<f64>().max(1e-300);
+                assert_eq!(ql.len(), n);
+                for (a, b) in ql.iter().zip(&jac) {
+                    assert!(
+                        (a - b).abs() <= 1e-13 * norm,
+                        "n = {n}, kind {kind}: {a} against Jacobi's {b}"
+                    );
+                }
+            }
+        }
+        assert!(sym_eigenvalues_rows(&[f64::INFINITY], 1)[0].is_nan());
+        // The extremes by Sturm bisection agree with both.
+        for n in [3, 7, 29] {
+            for kind in 0..4 {
+                let mut m = vec![0.0; n * n];
+                for i in 0..n {
+                    for j in 0..=i {
+                        let x = match kind {
+                            0 => rnd(),
+                            1 => 1e150 * rnd(),
+                            2 => 1e-150 * f64::from(i == j) * (1 + i % 2) as f64,
+                            _ => 1.0,
+                        };
+                        m[i * n + j] = x;
+                        m[j * n + i] = x;
+                    }
+                }
+                let ql = sym_eigenvalues_rows(&m, n);
+                let (lo, hi) = float_extremes(&m, n);
+                let norm = m.iter().map(|x| x.abs()).sum::<f64>();
+                assert!(
+                    (lo - ql[0]).abs() <= 1e-13 * norm,
+                    "n {n} kind {kind}: {lo} vs {}",
+                    ql[0]
+                );
+                assert!(
+                    (hi - ql[n - 1]).abs() <= 1e-13 * norm,
+                    "n {n} kind {kind}: {hi} vs {}",
+                    ql[n - 1]
+                );
+            }
+        }
+        assert_eq!(sym_eigenvalues_rows(&[0.0; 9], 3), vec![0.0; 3]);
     }
 
     #[test]
