@@ -350,6 +350,54 @@ fn shifted_generator(l: &IMatrix, t: Interval) -> Option<(IMatrix, Interval)> {
     Some((nmat, shift))
 }
 
+/// `inflate(x̃) ≥ X` for the exact value `X` of an expression of non-negative floats
+/// evaluated in round-to-nearest with computed value `x̃`: at most eight operations (`+`, `×`,
+/// `÷`, fused multiply–add), at most six on any path from an operand to the result, every
+/// multiplier at most `1 + 10⁻⁶` and every divisor at least 1.
+///
+/// Proof. For one operation with exact result `z ≥ 0` on the computed operands,
+/// `z ≤ fl(z)(1 + u) + η/2` (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd
+/// ed., (2.5) in the normal range, and the absolute error `η/2` of a subnormal result). Every
+/// operation is non-decreasing in its operands, so by induction over the expression tree a
+/// node of depth `d` satisfies `X ≤ x̃(1 + u)^d + e` with `e` at most the sum over the
+/// operations below it of `η/2` times the multipliers above them, `(1 + u)^6(1 + 10⁻⁶)^6`:
+/// `X ≤ x̃(1 + u)⁶ + 4.01η ≤ x̃(1 + 16u) + FLOOR =: y` ([`FLOOR`] `= 2⁻⁹⁰⁰ ≫ 4.01η`). Then `fl(y)` (one fused multiply–add) is
+/// within half a spacing of `y`, and the next float above it is `≥ y`. A non-finite `y` gives
+/// `+∞`.
+#[inline(always)]
+fn inflate(x: f64) -> f64 {
+    let y = x.mul_add(1.0 + 16.0 * super::mr::U, FLOOR);
+    // y ≥ FLOOR > 0 when finite: the next float above is one bit pattern up. (A select, not
+    // a branch: NaN and +∞ fail the comparison.)
+    let next = f64::from_bits(y.to_bits().wrapping_add(1));
+    if y < f64::INFINITY {
+        next
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The absolute floor of the Horner radii in [`taylor_squaring_nonneg`]: `2⁻⁹⁰⁰` (biased
+/// exponent `123`), a normal
+/// float far above every `kη` it replaces and far below any quantity a claim depends on.
+const FLOOR: f64 = f64::from_bits(123 << 52);
+
+/// `max(spacing(x), FLOOR)` by bit operations (no subnormal arithmetic, no branch): for
+/// finite `x` with biased exponent `e`, the spacing of the floats just above `|x|` is
+/// `2^(e − 1075)`, the float with biased exponent `e − 52` (for `e > 52`); `FLOOR` has biased
+/// exponent `123`, so the larger of the two is the float with biased exponent
+/// `max(e − 52, 123)`. `+∞` for non-finite `x`.
+#[inline(always)]
+fn spacing_floor(x: f64) -> f64 {
+    let e = (x.to_bits() >> 52) & 0x7ff;
+    let s = f64::from_bits(e.saturating_sub(52).max(123) << 52);
+    if e < 0x7ff {
+        s
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Step 5 of [`expm_neg_laplacian`]: every member of interest is doubly stochastic, so each
 /// entry is intersected with `[0, 1]` and with its mirror.
 fn clip_doubly_stochastic(out: IMatrix) -> IMatrix {
@@ -381,6 +429,10 @@ fn clip_doubly_stochastic(out: IMatrix) -> IMatrix {
 /// - division by the integer `j` (one rounding, at most one [`spacing`] of the result) and the
 ///   radius divided by `j` rounded up;
 /// - `+ I` on the diagonal (one rounding of a sum of non-negative floats, at most one spacing).
+///
+/// The roundings of the radius formulas themselves (`S`, and the radius after each step) are
+/// bounded in one go by [`inflate`] (a relative `16u` and `8η` per entry) instead of rounding
+/// every operation upward: the loops then vectorise.
 ///
 /// The tail `[0, r]` is added to every radius; the `s` squarings are [`MrMatrix::mul`]
 /// products. Each step encloses the exact results over all members of its operands (the
@@ -430,6 +482,7 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     }
     let z_diagonal = (0..n).all(|i| (0..n).all(|j| i == j || z[(i, j)] == 0.0));
     let z_zero = z.iter().all(|&x| x == 0.0);
+    let zdiag: Vec<f64> = (0..n).map(|i| z[(i, i)]).collect();
     let b_norm = (point(norm) / pi).sup();
     let (degree, r) = taylor_degree_and_tail(b_norm);
     let g = gamma(n);
@@ -437,30 +490,59 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     let one_beta = up(1.0 + beta);
     let beta_g = up(beta + g);
     let ne = (n as f64) * ETA;
+    // The absolute terms (nη of Lemma D, the spacing of a zero) raised to the normal float
+    // FLOOR: sound (larger), and no radius is ever subnormal (subnormal operands cost a
+    // microcode assist per operation; zero entries of a disconnected Laplacian's factor
+    // made the Horner loop twenty times slower).
+    let nu = ne.max(FLOOR);
     let mut e = MrMatrix::from_f64(&DMatrix::identity(n, n));
+    let (mut qm, mut gm) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    let mut sm = DMatrix::zeros(n, n);
     for j in (1..=degree).rev() {
-        let qm = &bmr.mid * &e.mid;
-        let sm = e
-            .rad
-            .zip_map(&e.mid, |pr, pm| up(up(one_beta * pr) + up(beta_g * pm)));
-        let gm = &bmr.mid * &sm;
-        // Z(P_m + P_r): a row scaling when Z is diagonal, else a GEMM with Lemma D.
-        let zt = if z_zero {
-            DMatrix::zeros(n, n)
-        } else {
-            let sum = e.mid.zip_map(&e.rad, |m, r| up(m + r));
-            if z_diagonal {
-                DMatrix::from_fn(n, n, |x, y| mul_up(z[(x, x)], sum[(x, y)]))
-            } else {
-                (&z * &sum).map(|v| up(up(up(v + ne) * phi)))
+        bmr.mid.mul_to(&e.mid, &mut qm);
+        // S ≥ (1 + β)P_r + (β + γ_n)P_m: two roundings, then `inflate`.
+        {
+            let (sm, pr, pm) = (sm.as_mut_slice(), e.rad.as_slice(), e.mid.as_slice());
+            for k in 0..n * n {
+                sm[k] = inflate(one_beta.mul_add(pr[k], beta_g * pm[k]));
             }
-        };
+        }
+        bmr.mid.mul_to(&sm, &mut gm);
+        // Z(P_m + P_r): a GEMM with Lemma D unless Z is diagonal (a row scaling, below).
+        let zt = (!z_zero && !z_diagonal).then(|| {
+            let sum = e.mid.zip_map(&e.rad, |m, r| up(m + r));
+            (&z * &sum).map(|v| up(up(up(v + ne) * phi)))
+        });
         let jf = j as f64;
         let mut mid = qm.map(|x| x / jf);
-        let mut rad = DMatrix::from_fn(n, n, |x, y| {
-            let qr = up(up(up(up(gm[(x, y)] + ne) * phi) + zt[(x, y)]) + ne);
-            up(up(qr / jf) + spacing(mid[(x, y)]))
-        });
+        // ((G + nη)φ + Z(P_m + P_r) + nη)/j + spacing(mid), enclosed by `inflate`: a tree of
+        // at most eight roundings, at most six on a path (in simple passes over the entries,
+        // so that they vectorise).
+        let mut rad = gm.map(|g| (g + nu) * phi);
+        if let Some(zt) = &zt {
+            for (r, &z) in rad.iter_mut().zip(zt.iter()) {
+                *r += z;
+            }
+        } else if !z_zero {
+            // Diagonal Z: row x scaled by z_xx (≤ ½: |B| ≤ ½ entrywise).
+            let (pm, pr) = (e.mid.as_slice(), e.rad.as_slice());
+            for ((col, m), r) in rad
+                .as_mut_slice()
+                .chunks_exact_mut(n)
+                .zip(pm.chunks_exact(n))
+                .zip(pr.chunks_exact(n))
+            {
+                for x in 0..n {
+                    col[x] += zdiag[x] * (m[x] + r[x]);
+                }
+            }
+        }
+        {
+            let (rad, mid) = (rad.as_mut_slice(), mid.as_slice());
+            for k in 0..n * n {
+                rad[k] = inflate((rad[k] + nu) / jf + spacing_floor(mid[k]));
+            }
+        }
         for i in 0..n {
             mid[(i, i)] += 1.0;
             rad[(i, i)] = up(rad[(i, i)] + spacing(mid[(i, i)]));
@@ -535,6 +617,60 @@ pub fn held_factor(l: &IMatrix, t: Interval) -> NonNegMr {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `inflate` bounds the exact value of the radius expressions from above, also with
+    /// subnormal and zero operands, and `spacing_floor` is `max(spacing, FLOOR)`; the exact
+    /// values are enclosed independently in interval arithmetic.
+    #[test]
+    fn inflate_and_spacing_floor_bound_what_they_claim() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut bits = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let value = |b: u64| -> f64 {
+            match b % 5 {
+                0 => 0.0,
+                1 => f64::from_bits(b >> 12), // subnormal or tiny
+                2 => f64::from_bits((b >> 2) & 0x3fff_ffff_ffff_ffff), // any magnitude below 2
+                _ => (b >> 11) as f64 / (1u64 << 53) as f64, // [0, 1)
+            }
+        };
+        let phi = 1.0 + 1e-14;
+        for _ in 0..20_000 {
+            let mut value = || value(bits());
+            let (g, nu, z, m, r) = (value(), value(), value().min(0.5), value(), value());
+            let j = (value().to_bits() % 20 + 1) as f64;
+            let sp = spacing_floor(m);
+            // The tree of `taylor_squaring_nonneg`: ((g + ν)φ + z(m + r) + ν)/j + sp.
+            let x = ((g + nu) * phi + z * (m + r) + nu) / j + sp;
+            let exact = ((point(g) + point(nu)) * point(phi)
+                + point(z) * (point(m) + point(r))
+                + point(nu))
+                / point(j)
+                + point(sp);
+            if exact.sup().is_finite() {
+                assert!(inflate(x) >= exact.sup(), "{x} against {}", exact.sup());
+            }
+            let (ob, bg, pr, pm) = (1.0f64 + 1e-13, value().min(1e-6), value(), value());
+            let s = ob.mul_add(pr, bg * pm);
+            let exact = point(ob) * point(pr) + point(bg) * point(pm);
+            if exact.sup().is_finite() {
+                assert!(inflate(s) >= exact.sup());
+            }
+            let want = spacing(m).max(FLOOR);
+            assert_eq!(spacing_floor(m), want, "spacing of {m:e}");
+        }
+        assert_eq!(FLOOR, 2f64.powi(-900));
+        assert_eq!(spacing_floor(f64::INFINITY), f64::INFINITY);
+        assert_eq!(spacing_floor(f64::NAN), f64::INFINITY);
+        assert_eq!(inflate(f64::NAN), f64::INFINITY);
+        assert_eq!(inflate(f64::MAX), f64::INFINITY);
+        assert_eq!(spacing_floor(1.0), f64::EPSILON);
+        assert_eq!(spacing_floor(-3.0), 2.0 * f64::EPSILON);
+    }
 
     #[test]
     fn zero_matrix_gives_identity_up_to_tail() {

@@ -338,17 +338,24 @@ impl NonNegMr {
         {
             return NonNegMr::unbounded(rows, cols);
         }
-        let excess = |r: f64| {
-            x.mid
-                .iter()
-                .zip(x.rad.iter())
-                .map(|(&m, &d)| d - r * m)
-                .fold(0.0f64, f64::max)
-        };
-        let mut best = (excess(0.0), 0.0);
-        for k in 0..=14 {
-            let r = f64::EPSILON * 2f64.powi(k);
-            let a = excess(r);
+        // The float excess max(rad − r·mid) for r = 0 and r = 2^k ε (k = 0 … 14), in one
+        // pass (a proposal: the chosen split is then bounded in interval arithmetic).
+        let trials: [f64; 16] = std::array::from_fn(|k| {
+            if k == 0 {
+                0.0
+            } else {
+                f64::EPSILON * 2f64.powi(k as i32 - 1)
+            }
+        });
+        let mut excess = [0.0f64; 16];
+        for (&m, &d) in x.mid.iter().zip(x.rad.iter()) {
+            for (ex, &r) in excess.iter_mut().zip(&trials) {
+                *ex = ex.max(d - r * m);
+            }
+        }
+        let mut best = (excess[0], 0.0);
+        for k in 1..16 {
+            let (r, a) = (trials[k], excess[k]);
             if r + a < best.0 + best.1 {
                 best = (a, r);
             }

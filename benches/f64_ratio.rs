@@ -1,0 +1,183 @@
+//! `cargo bench --bench f64_ratio [-- NETWORK.toml ...]`: the cost of proof. Each stage of
+//! the rigorous pipeline is timed against the *same algorithm in plain binary64* (no error
+//! bounds, no enclosures, no verification), on the networks given (default: the paper
+//! fixture), with the network's own `[certify]` window (else the period, or the horizon):
+//!
+//! * **PE** — plain: the float branch and bound for `μ₁` and `μ₂` over every breakpoint start
+//!   (`float_extreme`, blocks of candidates, the search of `pe_bounds` without its proofs);
+//!   rigorous: `pe_bounds` (that search, then the covering proofs of both bounds).
+//! * **held factors** — plain: `exp(−k h_i L_i)` of every segment by the same scaled Taylor
+//!   polynomial (`N = kh(cI − L) ≥ 0`, `c = max L_jj`, the degree whose tail term is below
+//!   10⁻¹⁹, Horner with one f64 GEMM per step, squarings, times `e^{−khc}`); rigorous:
+//!   `HeldFactors::new` (the enclosed `L`, the same polynomial in midpoint–radius GEMMs with
+//!   a-priori rounding bounds, the tail and the shift enclosed).
+//! * **window product** — plain: the product of every segment's float factor, one GEMM per
+//!   factor; rigorous: `product_doubly_stochastic` over the proved factors (one GEMM per
+//!   factor on midpoints, the relative radii accumulated).
+//!
+//! Medians of 3 runs after a warm-up, in milliseconds, with ratio rigorous / plain (the
+//! issue's goal: at most 3). Threads: rayon's default (both sides use it where the pipeline
+//! does). No benchmark framework.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+use pecert::bounds::choice::default_tree;
+use pecert::bounds::pe::float_extreme;
+use pecert::bounds::pe_bounds;
+use pecert::model::{load_network, Network, TreeCoords};
+use pecert::rigor::expm::product_doubly_stochastic;
+use pecert::rigor::pe::WindowProblem;
+use pecert::rigor::scalar::point;
+use pecert::rigor::transition::{laplacian, HeldFactors};
+use pecert::rigor::window::CumulativeIntegrals;
+use rayon::prelude::*;
+
+fn median_ms(mut f: impl FnMut()) -> f64 {
+    f();
+    let mut ms: Vec<f64> = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    ms.sort_by(f64::total_cmp);
+    ms[1]
+}
+
+/// `exp(−t L)` for a float Laplacian by the scaled Taylor series of the rigorous path, in
+/// plain f64.
+fn plain_held_factor(l: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
+    let n = l.nrows();
+    let c = (0..n).map(|i| l[(i, i)]).fold(0.0, f64::max);
+    let nmat = (DMatrix::identity(n, n) * c - l) * t;
+    let norm = (0..n)
+        .map(|i| nmat.row(i).iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut s = 0;
+    let mut p = 1.0;
+    while norm > 0.5 * p {
+        s += 1;
+        p *= 2.0;
+    }
+    let b = nmat / p;
+    let bn = norm / p;
+    // Least degree d with ‖B‖^(d+1)/(d+1)! ≤ 1e-19.
+    let (mut d, mut term) = (0usize, 1.0f64);
+    while term * bn / (d + 1) as f64 > 1e-19 && d < 40 {
+        d += 1;
+        term *= bn / d as f64;
+    }
+    let id = DMatrix::<f64>::identity(n, n);
+    let mut e = id.clone();
+    for k in (1..=d).rev() {
+        e = &id + (&b * &e) / k as f64;
+    }
+    for _ in 0..s {
+        e = &e * &e;
+    }
+    e * (-t * c).exp()
+}
+
+fn main() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut paths: Vec<PathBuf> = std::env::args()
+        .skip(1)
+        .filter(|a| a.ends_with(".toml"))
+        .map(PathBuf::from)
+        .collect();
+    if paths.is_empty() {
+        paths.push(root.join("fixtures/paper-4-agents/network.toml"));
+    }
+    println!("| network | stage | plain f64 (ms) | rigorous (ms) | ratio |");
+    println!("|---|---|---|---|---|");
+    for path in paths {
+        let net = load_network(&path).unwrap();
+        let name = path
+            .parent()
+            .and_then(|p| p.file_name())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let cum = CumulativeIntegrals::new(&net.signals);
+        let row = |stage: &str, plain: f64, rig: f64| {
+            println!(
+                "| {name} | {stage} | {plain:.1} | {rig:.1} | {:.2} |",
+                rig / plain
+            )
+        };
+        let (plain, rig) = pe_stage(&net, &cum);
+        row("PE (μ₁, μ₂ over all starts)", plain, rig);
+        let (plain, rig, pplain, prig) = transition_stage(&net, &cum);
+        row("held factors (every segment)", plain, rig);
+        row("window product (every segment)", pplain, prig);
+    }
+}
+
+fn pe_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64) {
+    let tree: Vec<usize> = match &net.certify.tree {
+        Some(names) => names
+            .iter()
+            .map(|n| net.graph.edges.iter().position(|e| &e.name == n).unwrap())
+            .collect(),
+        None => default_tree(net),
+    };
+    let window = match net.certify.window {
+        Some(w) => w.enclosure,
+        None => point(net.signals.end.nearest - net.signals.times[0].nearest),
+    };
+    let coords = TreeCoords::new(&net.graph, &tree);
+    let pb = WindowProblem {
+        cum,
+        coords: &coords,
+        window,
+    };
+    let plain = median_ms(|| {
+        std::hint::black_box(float_extreme(&pb, false, false));
+        std::hint::black_box(float_extreme(&pb, true, true));
+    });
+    let rig = median_ms(|| {
+        std::hint::black_box(pe_bounds(&pb));
+    });
+    (plain, rig)
+}
+
+fn transition_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64, f64, f64) {
+    let graph = &net.graph;
+    let k = net.gain.nearest;
+    let segs = cum.segments();
+    let plain_factors = || -> Vec<DMatrix<f64>> {
+        (0..segs)
+            .into_par_iter()
+            .map(|i| {
+                let h = cum.times[i + 1].mid() - cum.times[i].mid();
+                let l = laplacian(graph, &cum.weights.row(i)).mid();
+                plain_held_factor(&l, k * h)
+            })
+            .collect()
+    };
+    let plain = median_ms(|| {
+        std::hint::black_box(plain_factors());
+    });
+    let rig = median_ms(|| {
+        std::hint::black_box(HeldFactors::new(graph, cum, net.gain.enclosure));
+    });
+    let pf = plain_factors();
+    let held = HeldFactors::new(graph, cum, net.gain.enclosure);
+    let pplain = median_ms(|| {
+        let n = graph.n();
+        let mut acc = DMatrix::<f64>::identity(n, n);
+        for f in &pf {
+            acc = f * &acc;
+        }
+        std::hint::black_box(acc);
+    });
+    let prig = match held.get() {
+        Some(f) => median_ms(|| {
+            std::hint::black_box(product_doubly_stochastic(graph.n(), f.iter()));
+        }),
+        None => f64::NAN,
+    };
+    (plain, rig, pplain, prig)
+}
