@@ -20,7 +20,6 @@
 //! does). No benchmark framework.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use nalgebra::DMatrix;
 use pecert::bounds::choice::default_tree;
@@ -34,21 +33,11 @@ use pecert::rigor::transition::{laplacian, HeldFactors};
 use pecert::rigor::window::CumulativeIntegrals;
 use rayon::prelude::*;
 
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    f();
-    let mut ms: Vec<f64> = (0..3)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    ms[1]
-}
-
 /// `exp(−t L)` for a float Laplacian by the scaled Taylor series of the rigorous path, in
 /// plain f64.
+mod support;
+use support::median_ms;
+
 fn plain_held_factor(l: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
     let n = l.nrows();
     let c = (0..n).map(|i| l[(i, i)]).fold(0.0, f64::max);

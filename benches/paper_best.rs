@@ -6,7 +6,6 @@
 
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Instant;
 
 use pecert::bounds::paper_analysis;
 use pecert::bounds::paper_best::paper_best;
@@ -16,17 +15,11 @@ use pecert::rigor::window::CumulativeIntegrals;
 
 const RUNS: usize = 30;
 
+mod support;
+
 fn time(name: &str, mut f: impl FnMut()) {
-    f(); // warm-up: page cache, allocator
-    let mut ms: Vec<f64> = (0..RUNS)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    let median = (ms[(RUNS - 1) / 2] + ms[RUNS / 2]) / 2.0;
+    let ms = support::samples_ms(RUNS, &mut f);
+    let median = support::median(&ms);
     println!(
         "{name:<28} {RUNS} runs: min {:9.3} ms   median {:9.3} ms   max {:9.3} ms",
         ms[0],

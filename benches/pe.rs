@@ -5,7 +5,6 @@
 //! Median of 3 runs after a warm-up, in milliseconds. No benchmark framework.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use pecert::bounds::choice::default_tree;
 use pecert::bounds::pe_bounds;
@@ -14,18 +13,8 @@ use pecert::rigor::pe::{prove_mu1_at_least, prove_mu2_at_most, WindowProblem};
 use pecert::rigor::scalar::point;
 use pecert::rigor::window::CumulativeIntegrals;
 
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    f();
-    let mut ms: Vec<f64> = (0..3)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    ms.sort_by(f64::total_cmp);
-    ms[1]
-}
+mod support;
+use support::median_ms;
 
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
