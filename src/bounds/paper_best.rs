@@ -57,6 +57,9 @@
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashSet};
+use std::sync::Arc;
+
+use rayon::prelude::*;
 
 use inari::Interval;
 
@@ -728,15 +731,23 @@ impl Ord for Node {
     }
 }
 
+/// The search state. `sig` and `windows` are shared (read only), so a clone is a cheap fork
+/// with its own work buffers and probes ([`Search::local_search`] evaluates swaps on forks in
+/// parallel).
+#[derive(Clone)]
 struct Search<'a> {
     net: &'a Network,
-    sig: Flt,
+    sig: Arc<Flt>,
     /// Candidate windows, ascending.
-    windows: Vec<f64>,
+    windows: Arc<Vec<f64>>,
     k: f64,
     fixed_probes: Vec<f64>,
     adaptive: Vec<f64>,
     next_adaptive: usize,
+    /// Probes added since the fork (replayed in order into the parent, [`Search::absorb`]),
+    /// and the counters at the fork.
+    added: Vec<f64>,
+    forked_at: (usize, usize),
     scans: usize,
     /// Gramian evaluations so far, and the most allowed ([`MAX_LOCAL_EVALUATIONS`]; `None`:
     /// unbounded).
@@ -789,12 +800,14 @@ impl<'a> Search<'a> {
         let m = net.graph.m();
         Search {
             net,
-            sig,
-            windows,
+            sig: Arc::new(sig),
+            windows: Arc::new(windows),
             k: net.gain.nearest,
             fixed_probes,
             adaptive: Vec::with_capacity(ADAPTIVE_PROBES),
             next_adaptive: 0,
+            added: Vec::new(),
+            forked_at: (0, 0),
             scans: 0,
             evaluations: 0,
             budget: None,
@@ -850,6 +863,7 @@ impl<'a> Search<'a> {
         if !s.is_finite() || self.adaptive.contains(&s) || self.fixed_probes.contains(&s) {
             return;
         }
+        self.added.push(s);
         if self.adaptive.len() < ADAPTIVE_PROBES {
             self.adaptive.push(s);
         } else {
@@ -1095,6 +1109,59 @@ impl<'a> Search<'a> {
         best
     }
 
+    /// A fork for one evaluation of a batch: the same probes, counters and budget, its own
+    /// buffers and an empty log of added probes.
+    fn fork(&self) -> Search<'a> {
+        let mut f = self.clone();
+        f.added.clear();
+        f.forked_at = (self.evaluations, self.scans);
+        f
+    }
+
+    /// Takes in what `fork` did: its added probes, in order, and its counters.
+    fn absorb(&mut self, fork: &Search<'a>) {
+        for &s in &fork.added {
+            self.add_probe(s);
+        }
+        self.evaluations += fork.evaluations - fork.forked_at.0;
+        self.scans += fork.scans - fork.forked_at.1;
+    }
+
+    /// One neighbour of the local search against the incumbent `best`: at the incumbent's
+    /// window `window` (quick pass) or over all windows (full pass, `None`). Returns the
+    /// neighbour's optimised incumbent when it beats `best`, and whether its branch and bound
+    /// ran (the neighbour then counts as fully judged).
+    fn judge(&mut self, tf: &TreeF, window: Option<usize>, best: Best) -> (Option<Best>, bool) {
+        let none = HashSet::new();
+        let start = match window {
+            Some(j) => {
+                let floor = best.rate;
+                let r = if self.range_bound(tf, j, j, floor) > floor {
+                    self.scan(tf, j, floor)
+                } else {
+                    None
+                };
+                match r {
+                    Some(r) if r > floor => Some(Best {
+                        rate: r,
+                        at: Some((0, j)),
+                    }),
+                    _ => None,
+                }
+            }
+            None => Some(Best {
+                rate: best.rate,
+                at: None,
+            }),
+        };
+        let Some(b) = start else {
+            return (None, false);
+        };
+        let b = self.branch_and_bound(std::slice::from_ref(tf), b, &none);
+        let better = (b.at.is_some() && b.rate > best.rate).then_some(b);
+        (better, true)
+    }
+
     /// Local search from `start`: accept the first edge swap whose tree (windows optimised)
     /// beats the incumbent, until no swap does. Two kinds of pass over the swaps: a *quick*
     /// pass judges a neighbour at the incumbent's window only (one bound, at most one scan);
@@ -1105,6 +1172,11 @@ impl<'a> Search<'a> {
     /// or the work budget stopped it). A tree is judged at most once per kind of pass (the
     /// incumbent only rises). Returns the final tree, the number of distinct trees examined,
     /// and the final tree's incumbent (tree index 0).
+    ///
+    /// The neighbours are judged in batches of [`LOCAL_BATCH`] on forks of the search, in
+    /// parallel, all against the same incumbent and probes; the results are then taken in
+    /// swap order up to the first improvement (the rest of the batch is discarded, counters
+    /// and probes included), so the answer does not depend on the number of threads.
     fn local_search(&mut self, start: Vec<usize>) -> (TreeF, usize, Best) {
         let none = HashSet::new();
         let mut cur = self.tree(start);
@@ -1126,7 +1198,10 @@ impl<'a> Search<'a> {
                 Some((_, j)) if quick => Some(j),
                 _ => None,
             };
+            // This pass's neighbours, in swap order, each once, not judged before.
             let in_tree: Vec<bool> = (0..graph.m()).map(|e| cur.edges.contains(&e)).collect();
+            let mut pass: Vec<Vec<usize>> = Vec::new();
+            let mut listed: HashSet<Vec<usize>> = HashSet::new();
             for f in (0..graph.m()).filter(|&f| !in_tree[f]) {
                 for e in tree_path(graph, &cur.edges, graph.edges[f].head, graph.edges[f].tail) {
                     let mut cand: Vec<usize> = cur
@@ -1138,46 +1213,44 @@ impl<'a> Search<'a> {
                         .collect();
                     cand.sort_unstable();
                     let seen = if window.is_some() {
+                        &quick_seen
+                    } else {
+                        &full_seen
+                    };
+                    if !seen.contains(&cand) && listed.insert(cand.clone()) {
+                        pass.push(cand);
+                    }
+                }
+            }
+            for batch in pass.chunks(LOCAL_BATCH) {
+                let base = &*self;
+                let judged: Vec<(TreeF, Option<Best>, bool, Search<'a>)> = batch
+                    .par_iter()
+                    .map(|cand| {
+                        let mut fork = base.fork();
+                        let tf = fork.tree(cand.clone());
+                        let (better, full) = fork.judge(&tf, window, best);
+                        (tf, better, full, fork)
+                    })
+                    .collect();
+                for (tf, better, full, fork) in judged {
+                    let seen = if window.is_some() {
                         &mut quick_seen
                     } else {
                         &mut full_seen
                     };
-                    if !seen.insert(cand.clone()) {
-                        continue;
-                    }
-                    visited.insert(cand.clone());
-                    let tf = self.tree(cand);
-                    let start = match window {
-                        Some(j) => {
-                            let floor = best.rate;
-                            let r = if self.range_bound(&tf, j, j, floor) > floor {
-                                self.scan(&tf, j, floor)
-                            } else {
-                                None
-                            };
-                            match r {
-                                Some(r) if r > floor => Some(Best {
-                                    rate: r,
-                                    at: Some((0, j)),
-                                }),
-                                _ => None,
-                            }
-                        }
-                        None => Some(Best {
-                            rate: best.rate,
-                            at: None,
-                        }),
-                    };
-                    if let Some(b) = start {
+                    seen.insert(tf.edges.clone());
+                    visited.insert(tf.edges.clone());
+                    if full {
                         full_seen.insert(tf.edges.clone());
-                        let b = self.branch_and_bound(std::slice::from_ref(&tf), b, &none);
-                        if b.at.is_some() && b.rate > best.rate {
-                            best = b;
-                            cur = tf;
-                            moves += 1;
-                            quick = true;
-                            continue 'outer;
-                        }
+                    }
+                    self.absorb(&fork);
+                    if let Some(b) = better {
+                        best = b;
+                        cur = tf;
+                        moves += 1;
+                        quick = true;
+                        continue 'outer;
                     }
                     if visited.len() >= MAX_LOCAL_TREES || self.exhausted() {
                         break 'outer;
@@ -1193,6 +1266,10 @@ impl<'a> Search<'a> {
         (cur, visited.len(), best)
     }
 }
+
+/// Neighbours judged together (in parallel) by the local search; fixed, so that the search
+/// does not depend on the number of threads.
+const LOCAL_BATCH: usize = 8;
 
 /// Most starts in one block of [`Search::scan`], and the most a block may span, as a
 /// fraction of the window (the intersection window of a wider block loses too much of the

@@ -152,13 +152,30 @@ pub fn lyapunov_sdp(
     let g0i = euclidean_metric(m + 1);
     let g0 = g0i.mid();
     let af: Vec<DMatrix<f64>> = a.iter().map(|x| x.mid()).collect();
-    // A window whose spectral radius cannot be computed gives the bisection no lower end.
-    let spectral = af
+    // The bisection's lower end: the largest spectral radius (no common metric does better).
+    // A window whose spectral radius the float Schur iteration cannot compute (or radii all
+    // zero) leaves the lower end at `e⁻⁵⁰·ρ_hi` instead (the bisection still closes in to
+    // 10⁻³ relative).
+    let radii: Vec<Option<f64>> = af
         .iter()
-        .map(|x| crate::bounds::float::spectral_radius(x).unwrap_or(f64::NAN))
-        .fold(0.0, f64::max);
+        .map(crate::bounds::float::spectral_radius)
+        .collect();
     let hi0 = euclidean.map_or(0.999_999, |e| e.rho);
-    if !(spectral > 0.0 && spectral < hi0) {
+    let largest = radii.iter().flatten().copied().fold(0.0, f64::max);
+    let spectral = if radii.iter().all(Option::is_some) && largest > 0.0 {
+        largest
+    } else {
+        hi0 * (-50f64).exp()
+    };
+    if !(spectral < hi0) {
+        runs.push(SolverRun {
+            problem: "lyapunov".to_string(),
+            status: format!(
+                "Skipped: the largest spectral radius of the window transitions ({spectral:.6e}) \
+                 is not below the contraction factor {hi0:.6e}: no common metric can do better"
+            ),
+            iterations: 0,
+        });
         return LyapunovResult {
             runs,
             rho_feasible: None,
