@@ -211,14 +211,15 @@ pub fn float_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
     Ok(min_pivot)
 }
 
-/// `Σ_k a_k b_k` in eight interleaved partial sums (an order the compiler can vectorise).
+/// `Σ_k a_k b_k` in eight interleaved partial sums of fused multiply–adds (an order the
+/// compiler vectorises into FMA instructions; the error model allows both).
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n8 = a.len() / 8 * 8;
     let mut acc = [0.0f64; 8];
     for (x, y) in a[..n8].chunks_exact(8).zip(b[..n8].chunks_exact(8)) {
         for t in 0..8 {
-            acc[t] += x[t] * y[t];
+            acc[t] = x[t].mul_add(y[t], acc[t]);
         }
     }
     let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
