@@ -229,19 +229,22 @@ pub fn certify_text(c: &Certified) -> String {
         let _ = writeln!(
             o,
             "\npaper_best  tree {} and window T = {}: the largest paper rate the search found \
-             (searched {} trees{} and {} windows, compared in floating point; the rate of this \
-             pair is proved)",
+             (searched {} trees{} and {} windows, compared in floating point{}; the rate of \
+             this pair is proved)",
             tree.join(","),
             b.window.mid(),
             b.trees_searched,
             if b.exhaustive {
                 ": every spanning tree"
-            } else if b.budget_exhausted {
-                " by local search, stopped by its work budget before a local optimum"
             } else {
                 " by local search"
             },
-            b.windows_searched
+            b.windows_searched,
+            if b.budget_exhausted {
+                "; the search stopped at its work budget, so the pair need not be a local optimum"
+            } else {
+                ""
+            }
         );
     }
     if let Some(opt) = &c.optimized {
