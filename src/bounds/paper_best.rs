@@ -1173,8 +1173,8 @@ impl<'a> Search<'a> {
     /// incumbent only rises). Returns the final tree, the number of distinct trees examined,
     /// and the final tree's incumbent (tree index 0).
     ///
-    /// The neighbours are judged in batches of [`LOCAL_BATCH`] on forks of the search, in
-    /// parallel, all against the same incumbent and probes; the results are then taken in
+    /// The neighbours are judged in batches (2, 4, … up to [`LOCAL_BATCH`] within a pass) on
+    /// forks of the search, in parallel, all against the same incumbent and probes; the results are then taken in
     /// swap order up to the first improvement (the rest of the batch is discarded, counters
     /// and probes included), so the answer does not depend on the number of threads.
     fn local_search(&mut self, start: Vec<usize>) -> (TreeF, usize, Best) {
@@ -1222,7 +1222,14 @@ impl<'a> Search<'a> {
                     }
                 }
             }
-            for batch in pass.chunks(LOCAL_BATCH) {
+            // Batches grow from 2 to LOCAL_BATCH while no improvement turns up: little is
+            // discarded right after a move, when improvements come quickly.
+            let mut size = 2;
+            let mut at = 0;
+            while at < pass.len() {
+                let batch = &pass[at..(at + size).min(pass.len())];
+                at += batch.len();
+                size = (2 * size).min(LOCAL_BATCH);
                 let base = &*self;
                 let judged: Vec<(TreeF, Option<Best>, bool, Search<'a>)> = batch
                     .par_iter()
@@ -1267,9 +1274,9 @@ impl<'a> Search<'a> {
     }
 }
 
-/// Neighbours judged together (in parallel) by the local search; fixed, so that the search
-/// does not depend on the number of threads.
-const LOCAL_BATCH: usize = 8;
+/// Most neighbours judged together (in parallel) by the local search. The batch sizes
+/// depend only on the search's own history, never on the number of threads.
+const LOCAL_BATCH: usize = 16;
 
 /// Most starts in one block of [`Search::scan`], and the most a block may span, as a
 /// fraction of the window (the intersection window of a wider block loses too much of the
