@@ -19,16 +19,12 @@
 //! issue's goal: at most 3). Threads: rayon's default (both sides use it where the pipeline
 //! does). No benchmark framework.
 
-use std::path::PathBuf;
-
 use nalgebra::DMatrix;
-use pecert::bounds::choice::default_tree;
 use pecert::bounds::pe::float_extreme;
 use pecert::bounds::pe_bounds;
 use pecert::model::{load_network, Network, TreeCoords};
 use pecert::rigor::expm::product_doubly_stochastic;
 use pecert::rigor::pe::WindowProblem;
-use pecert::rigor::scalar::point;
 use pecert::rigor::transition::{laplacian, HeldFactors};
 use pecert::rigor::window::CumulativeIntegrals;
 use rayon::prelude::*;
@@ -71,15 +67,7 @@ fn plain_held_factor(l: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
 }
 
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut paths: Vec<PathBuf> = std::env::args()
-        .skip(1)
-        .filter(|a| a.ends_with(".toml"))
-        .map(PathBuf::from)
-        .collect();
-    if paths.is_empty() {
-        paths.push(root.join("fixtures/paper-4-agents/network.toml"));
-    }
+    let paths = support::network_args();
     println!("| network | stage | plain f64 (ms) | rigorous (ms) | ratio |");
     println!("|---|---|---|---|---|");
     for path in paths {
@@ -105,17 +93,7 @@ fn main() {
 }
 
 fn pe_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64) {
-    let tree: Vec<usize> = match &net.certify.tree {
-        Some(names) => names
-            .iter()
-            .map(|n| net.graph.edges.iter().position(|e| &e.name == n).unwrap())
-            .collect(),
-        None => default_tree(net),
-    };
-    let window = match net.certify.window {
-        Some(w) => w.enclosure,
-        None => point(net.signals.end.nearest - net.signals.times[0].nearest),
-    };
+    let (tree, window) = support::tree_and_window(net);
     let coords = TreeCoords::new(&net.graph, &tree);
     let pb = WindowProblem {
         cum,

@@ -4,42 +4,20 @@
 //! network's own `[certify]` tree and window (else the default tree and the period).
 //! Median of 3 runs after a warm-up, in milliseconds. No benchmark framework.
 
-use std::path::PathBuf;
-
-use pecert::bounds::choice::default_tree;
 use pecert::bounds::pe_bounds;
 use pecert::model::{load_network, TreeCoords};
 use pecert::rigor::pe::{prove_mu1_at_least, prove_mu2_at_most, WindowProblem};
-use pecert::rigor::scalar::point;
 use pecert::rigor::window::CumulativeIntegrals;
 
 mod support;
 use support::median_ms;
 
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut paths: Vec<PathBuf> = std::env::args()
-        .skip(1)
-        .filter(|a| a.ends_with(".toml"))
-        .map(PathBuf::from)
-        .collect();
-    if paths.is_empty() {
-        paths.push(root.join("fixtures/paper-4-agents/network.toml"));
-    }
+    let paths = support::network_args();
     for path in paths {
         let net = load_network(&path).unwrap();
         let cum = CumulativeIntegrals::new(&net.signals);
-        let tree: Vec<usize> = match &net.certify.tree {
-            Some(names) => names
-                .iter()
-                .map(|n| net.graph.edges.iter().position(|e| &e.name == n).unwrap())
-                .collect(),
-            None => default_tree(&net),
-        };
-        let window = match net.certify.window {
-            Some(w) => w.enclosure,
-            None => point(net.signals.end.nearest - net.signals.times[0].nearest),
-        };
+        let (tree, window) = support::tree_and_window(&net);
         let coords = TreeCoords::new(&net.graph, &tree);
         let pb = WindowProblem {
             cum: &cum,

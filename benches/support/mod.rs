@@ -29,3 +29,41 @@ pub fn median(sorted: &[f64]) -> f64 {
 pub fn median_ms(f: impl FnMut()) -> f64 {
     median(&samples_ms(3, f))
 }
+
+/// The network files named on the command line (arguments ending in `.toml`), else the paper
+/// fixture.
+#[allow(dead_code)]
+pub fn network_args() -> Vec<std::path::PathBuf> {
+    let mut paths: Vec<std::path::PathBuf> = std::env::args()
+        .skip(1)
+        .filter(|a| a.ends_with(".toml"))
+        .map(std::path::PathBuf::from)
+        .collect();
+    if paths.is_empty() {
+        paths.push(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("fixtures/paper-4-agents/network.toml"),
+        );
+    }
+    paths
+}
+
+/// The network's own `[certify]` tree and window, else the default tree and the whole
+/// horizon (the period for periodic signals).
+#[allow(dead_code)]
+pub fn tree_and_window(net: &pecert::model::Network) -> (Vec<usize>, inari::Interval) {
+    let tree = match &net.certify.tree {
+        Some(names) => names
+            .iter()
+            .map(|n| net.graph.edges.iter().position(|e| &e.name == n).unwrap())
+            .collect(),
+        None => pecert::bounds::choice::default_tree(net),
+    };
+    let window = match net.certify.window {
+        Some(w) => w.enclosure,
+        None => {
+            pecert::rigor::scalar::point(net.signals.end.nearest - net.signals.times[0].nearest)
+        }
+    };
+    (tree, window)
+}
