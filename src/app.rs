@@ -154,40 +154,46 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
             }
         },
     };
-    let (analysis, window_source) = match window {
-        Some((w, src)) => (paper_analysis(&net, &cum, &tree, w), src),
-        None => {
-            let best = default_windows(&net)
-                .into_iter()
-                .map(|w| paper_analysis(&net, &cum, &tree, w))
-                .max_by(|a, b| rate_key(a).total_cmp(&rate_key(b)))
-                .ok_or_else(|| {
-                    InputError::file(&net.path, "no window fits the horizon of the signals")
-                })?;
-            let src = if net.signals.periodic {
-                "default: the period"
-            } else {
-                "default: best of j/8 of the horizon"
-            };
-            (best, src)
-        }
-    };
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
-    // Only the work of the bounds asked for: no transition without a transition-based bound,
-    // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
-    let mut transitions = if bounds.needs_transitions() {
-        transition_rates(&net, &cum, &analysis)
-    } else {
-        TransitionRates::default()
-    };
-    let best = if bounds.contains(BoundName::PaperBest) {
-        paper_best(&net, &cum)
-    } else {
-        None
-    };
+    // paper_best needs only the signals, so its search runs beside the PE analysis and the
+    // transitions (each is deterministic on its own: the certificate does not depend on the
+    // threads).
+    let want_best = bounds.contains(BoundName::PaperBest);
+    let (main, best) = rayon::join(
+        || -> Result<_, InputError> {
+            let (analysis, window_source) = match window {
+                Some((w, src)) => (paper_analysis(&net, &cum, &tree, w), src),
+                None => {
+                    let best = default_windows(&net)
+                        .into_iter()
+                        .map(|w| paper_analysis(&net, &cum, &tree, w))
+                        .max_by(|a, b| rate_key(a).total_cmp(&rate_key(b)))
+                        .ok_or_else(|| {
+                            InputError::file(&net.path, "no window fits the horizon of the signals")
+                        })?;
+                    let src = if net.signals.periodic {
+                        "default: the period"
+                    } else {
+                        "default: best of j/8 of the horizon"
+                    };
+                    (best, src)
+                }
+            };
+            // Only the work of the bounds asked for: no transition without a transition-based bound,
+            // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
+            let transitions = if bounds.needs_transitions() {
+                transition_rates(&net, &cum, &analysis)
+            } else {
+                TransitionRates::default()
+            };
+            Ok((analysis, window_source, transitions))
+        },
+        || want_best.then(|| paper_best(&net, &cum)).flatten(),
+    );
+    let (analysis, window_source, mut transitions) = main?;
     let optimized = args.optimize.then(|| {
         optimize(
             &net,
