@@ -448,6 +448,12 @@ pub fn check_certificate_with(
             push_rate(&mut c, name, claim, &words, refusal);
         }
     }
+    for (i, claim) in cert.settle.iter().enumerate() {
+        c.push(
+            format!("settle[{i}]: ε = {}", claim.eps),
+            Some("settle claims are not checked by this version".to_string()),
+        );
+    }
     Ok(report(c))
 }
 

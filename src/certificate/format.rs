@@ -274,6 +274,39 @@ pub struct BottleneckReport {
     pub weakest_edges: Vec<(String, f64)>,
 }
 
+/// `settle[i]`: a settling time of the disagreement `δ = x − mean(x)·1` for one `ε`.
+///
+/// Claims (docs/certificate-v1.md, "settle"): `‖δ(t)‖₂ ≤ ε·‖δ(s)‖₂` whenever
+/// `t − s ≥ time.upper` (all real `s ≤ t` for periodic signals, `t_0 ≤ s ≤ t ≤ t_N` on a finite
+/// horizon), and, when `time.lower > 0`, that the worst start needs more than `time.lower`:
+/// some start `s` and some `δ(s)` have `‖δ(s + τ)‖₂ > ε·‖δ(s)‖₂` for every `τ < time.lower`.
+/// So the worst-case settling time `T*(ε)` lies in `[time.lower, time.upper]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettleClaim {
+    /// `ε` (the binary64 value, exactly; `0 < ε < 1`). `certify --eps D` writes the largest
+    /// binary64 `≤ D`, so the claim also holds for the decimal `D`.
+    pub eps: f64,
+    /// `T*(ε) ∈ [lower, upper]`.
+    pub time: Bound,
+    pub statement: String,
+    pub witness: SettleWitness,
+}
+
+/// How `check` re-proves a [`SettleClaim`]: the time grid (every sample time, each hold
+/// interval cut into `substeps` equal parts) and, for `time.lower`, the grid points of the
+/// worst start found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettleWitness {
+    /// Equal parts per hold interval (`1`: the sample times alone).
+    pub substeps: usize,
+    /// Grid indices `(start, end)`, `start < end`, with `‖Φ(τ_end, τ_start)‖₂ > ε` on `1⊥`
+    /// and `τ_end − τ_start ≥ time.lower`; absent when `time.lower = 0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub below: Option<(usize, usize)>,
+}
+
 /// Which bounds the producer was asked for (`--bounds`), and which of them it could not
 /// prove. Names are [`BOUND_NAMES`]; both lists in that order, without repeats. The claims
 /// present (`pe`, each key of `rates`, `limit.floquet` under `periodic`) must be exactly
@@ -313,6 +346,9 @@ pub struct Certificate {
     pub rates: RateClaims,
     #[serde(default, skip_serializing_if = "Limits::is_empty")]
     pub limit: Limits,
+    /// Settling times, one per `ε` asked for (`certify --eps`), in that order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub settle: Vec<SettleClaim>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<OptimizerReport>,
     /// Plain-language remarks (e.g. why no rate is claimed). Not claims.

@@ -241,6 +241,7 @@ pub fn build_certificate(
         pe: pe_claims(pe),
         rates,
         limit: Limits { floquet },
+        settle: Vec::new(),
         optimizer,
         notes,
     }
