@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use crate::bounds::choice::{default_tree, default_windows};
 use crate::bounds::paper_best::{paper_best, PaperBest};
 use crate::bounds::selection::{BoundName, BoundSet};
+use crate::bounds::settle::{settle_times, SettleBudget, SettleTime};
 use crate::bounds::transition::{grid_transitions, transition_rates, TransitionRates};
 use crate::bounds::{paper_analysis, PaperAnalysis};
 use crate::certificate::checker::check_certificate_with;
@@ -77,6 +78,8 @@ pub struct Certified {
     pub transitions: TransitionRates,
     /// The paper's formula maximised over trees and windows (when asked for).
     pub paper_best: Option<PaperBest>,
+    /// `settle` (when asked for): for each `ε` asked, its settling time or why none is claimed.
+    pub settle: Vec<(f64, Result<SettleTime, String>)>,
     pub optimized: Option<Optimized>,
     pub certificate: Certificate,
     pub tree_source: &'static str,
@@ -184,16 +187,29 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
             };
             // Only the work of the bounds asked for: no transition without a transition-based bound,
             // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
+            // The held factors of every segment once (when they fit), for the transitions
+            // and the settling times.
+            let want_settle = bounds.contains(BoundName::Settle);
+            let factors = if bounds.needs_transitions() || want_settle {
+                HeldFactors::new(&net.graph, &cum, net.gain.enclosure)
+            } else {
+                HeldFactors::none()
+            };
             let transitions = if bounds.needs_transitions() {
-                transition_rates(&net, &cum, &analysis)
+                transition_rates(&net, &cum, &analysis, &factors)
             } else {
                 TransitionRates::default()
             };
-            Ok((analysis, window_source, transitions))
+            let settle = if want_settle {
+                settle_claims(&net, &cum, &factors, &settle_eps(args), limits)
+            } else {
+                Vec::new()
+            };
+            Ok((analysis, window_source, transitions, settle))
         },
         || want_best.then(|| paper_best(&net, &cum)).flatten(),
     );
-    let (analysis, window_source, mut transitions) = main?;
+    let (analysis, window_source, mut transitions, settle) = main?;
     let optimized = args.optimize.then(|| {
         optimize(
             &net,
@@ -205,12 +221,17 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         )
     });
     keep_asked_transitions(&mut transitions, &bounds);
+    let proved_settle: Vec<SettleTime> = settle
+        .iter()
+        .filter_map(|(_, r)| r.as_ref().ok().cloned())
+        .collect();
     let certificate = build_certificate(
         &net,
         &bounds,
         &analysis,
         &transitions,
         best.as_ref(),
+        &proved_settle,
         optimized.as_ref(),
         &out,
     );
@@ -220,11 +241,62 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         analysis,
         transitions,
         paper_best: best,
+        settle,
         optimized,
         certificate,
         tree_source,
         window_source,
     })
+}
+
+/// The `ε` of the settling-time claims: `1e-3` and `1e-6` by default, each as the largest
+/// binary64 not above the decimal (so a claim for it holds for the decimal).
+fn settle_eps(_args: &CertifyArgs) -> Vec<f64> {
+    ["1e-3", "1e-6"]
+        .iter()
+        .map(|d| {
+            let d = crate::model::decimal::parse_decimal(d).expect("a decimal");
+            d.enclosure.inf()
+        })
+        .collect()
+}
+
+/// The settling times for each `ε` (`settle`), within the work limit `settle_work`: a search
+/// that would need more, or segment factors that do not fit in memory, leaves that `ε`
+/// out with the reason.
+fn settle_claims(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    factors: &HeldFactors,
+    eps: &[f64],
+    limits: &WorkLimits,
+) -> Vec<(f64, Result<SettleTime, String>)> {
+    let n = net.graph.n() as f64;
+    let work = limits.settle_work as f64;
+    // Each search needs at least three n×n products per grid cell.
+    let least = 3.0 * cum.segments() as f64 * n.powi(3);
+    let reason = if factors.get().is_none() {
+        Some("the held factors of the segments do not fit in memory".to_string())
+    } else if least > work {
+        Some(format!(
+            "a settling-time search needs at least {} n³-steps here, above the limit \
+             settle_work = {} (raise it with --limit settle_work=N)",
+            num_text(least),
+            limits.settle_work
+        ))
+    } else {
+        None
+    };
+    if let Some(r) = reason {
+        return eps.iter().map(|&e| (e, Err(r.clone()))).collect();
+    }
+    let entries = (limits.transition_entries as f64 / (n * n)).max(1.0);
+    let budget = SettleBudget {
+        work,
+        cap: entries.min(1e9) as usize,
+    };
+    let results = settle_times(&net.graph, cum, net.gain.enclosure, factors, eps, budget);
+    eps.iter().copied().zip(results).collect()
 }
 
 /// Drops the transition-based results of the bounds not asked for (`transition_rates`

@@ -9,6 +9,7 @@ pub mod paper;
 pub mod paper_best;
 pub mod pe;
 pub mod selection;
+pub mod settle;
 pub mod transition;
 
 pub use paper::{paper_analysis, PaperAnalysis, PaperRate};

@@ -1,7 +1,7 @@
 //! Which bounds a certification computes (`--bounds LIST`).
 //!
-//! The names are the certificate's: `pe` (the key `pe`), and the keys of `rates`
-//! ([`crate::certificate::format::BOUND_NAMES`]). `periodic` covers both periodic proofs (the
+//! The names are the certificate's: `pe` (the key `pe`), the keys of `rates`, and `settle`
+//! (the key `settle`) ([`crate::certificate::format::BOUND_NAMES`]). `periodic` covers both periodic proofs (the
 //! monodromy with a Stein metric, the chain) and the Floquet estimate `limit.floquet`.
 //!
 //! Dependencies: every rate is stated for the certificate's tree and window, and the window is
@@ -40,11 +40,14 @@ pub enum BoundName {
     /// `rates.lyapunov`: the Lyapunov SDP's metric (needs `--optimize`).
     #[value(name = "lyapunov")]
     Lyapunov,
+    /// `settle`: worst-case settling times of the disagreement for each `--eps`.
+    #[value(name = "settle")]
+    Settle,
 }
 
 impl BoundName {
     /// Every bound, in certificate order (the order of [`BOUND_NAMES`]).
-    pub const ALL: [BoundName; 7] = [
+    pub const ALL: [BoundName; 8] = [
         BoundName::Pe,
         BoundName::Paper,
         BoundName::PaperBest,
@@ -52,14 +55,16 @@ impl BoundName {
         BoundName::Contraction,
         BoundName::Periodic,
         BoundName::Lyapunov,
+        BoundName::Settle,
     ];
 
-    /// The certificate's name for the bound (`pe`, or the key under `rates`).
+    /// The certificate's name for the bound (`pe`, `settle`, or the key under `rates`).
     pub fn key(self) -> &'static str {
         BOUND_NAMES[self as usize]
     }
 
-    /// Bounds proved from the grid-window transitions.
+    /// Bounds proved from the grid-window transitions (`settle` uses the segment factors
+    /// alone).
     pub fn needs_transitions(self) -> bool {
         matches!(
             self,
@@ -163,7 +168,14 @@ mod tests {
     fn defaults_and_refusals() {
         assert_eq!(
             BoundSet::resolve(None, false, false).unwrap().keys(),
-            ["pe", "paper", "paper_best", "gramian", "contraction"]
+            [
+                "pe",
+                "paper",
+                "paper_best",
+                "gramian",
+                "contraction",
+                "settle"
+            ]
         );
         assert_eq!(
             BoundSet::resolve(None, true, true).unwrap().keys(),

@@ -122,15 +122,16 @@ const BAND_ETAS: [f64; 4] = [PERIODIC_ETA, 0.05, 0.2, 0.5];
 /// `T` on the grid `t_0 + jT` — for periodic signals when the period is an exact multiple
 /// `τ = qT` (the `q` windows of one period), else the period itself (the monodromy)
 /// ([`Grid::for_claims`]); the periodic claims use the monodromy.
+///
+/// `cache`: the held factors of every segment ([`HeldFactors::new`], or none), shared by the
+/// grid windows, the monodromy, the chain and the settling times.
 pub fn transition_rates(
     net: &Network,
     cum: &CumulativeIntegrals,
     paper: &PaperAnalysis,
+    cache: &HeldFactors,
 ) -> TransitionRates {
-    // The held factors of every segment, once, for the grid windows, the monodromy and the
-    // chain (when they fit in memory).
-    let cache = HeldFactors::new(&net.graph, cum, net.gain.enclosure);
-    let (grid, phi) = grid_transitions(net, cum, paper.window, &cache);
+    let (grid, phi) = grid_transitions(net, cum, paper.window, cache);
     if phi.is_empty() {
         return TransitionRates::default();
     }
@@ -151,7 +152,7 @@ pub fn transition_rates(
             net.gain.enclosure,
             cum.times[0],
             tau,
-            &cache,
+            cache,
         )
     });
     let monodromy = match (&phi_mono, cum.period) {
@@ -202,8 +203,7 @@ pub fn transition_rates(
             floquet = Some(floquet_estimate(&on_disagreement(&mono.centre), tau));
         }
     }
-    let outcome = chain_outcome(net, cum, &cache);
-    drop(cache);
+    let outcome = chain_outcome(net, cum, cache);
     // The chain's renormalised product estimates the Floquet rate where the float monodromy
     // cannot (its smallest directions drown in rounding at high gain).
     let floquet = outcome.floquet_estimate.or(floquet);

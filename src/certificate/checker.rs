@@ -22,6 +22,7 @@ use crate::rigor::pe::{
 };
 use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
 use crate::rigor::scalar::{iv, point};
+use crate::rigor::settle::{verify_lower, verify_upper, SettleGrid, MAX_SUBSTEPS};
 use crate::rigor::transition::{
     euclidean_metric, factor_bound, grid_count_bound, on_disagreement, prove_gramian,
     prove_gramian_centred, prove_sandwich, prove_step, prove_step_centred, window_transition_with,
@@ -30,8 +31,8 @@ use crate::rigor::transition::{
 use crate::rigor::window::CumulativeIntegrals;
 
 use super::format::{
-    Bound, BoundsRecord, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim, Witness,
-    BOUND_NAMES, SCHEMA,
+    Bound, BoundsRecord, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim,
+    SettleClaim, Witness, BOUND_NAMES, SCHEMA,
 };
 use super::statements;
 
@@ -368,15 +369,19 @@ pub fn check_certificate_with(
     ];
     let any_transition =
         cert.rates.gramian.is_some() || contraction_claims.iter().any(|(_, x)| x.is_some());
+    // Every segment's held factor once (when they fit), for the windows, the monodromy, the
+    // chain and the settling times: the same enclosures as computing them per product.
+    let factors = if any_transition || !cert.settle.is_empty() {
+        HeldFactors::new(&net.graph, &cum, gain)
+    } else {
+        HeldFactors::none()
+    };
     if any_transition {
         // The window claims: the certify window on the grid t_0 + jT (periodic signals: the
         // q windows of one period when τ = qT exactly, else the monodromy); rates.periodic:
         // the monodromy over one period.
         let grid = Grid::for_claims(&cum, window);
         let w = grid.window;
-        // Every segment's held factor once (when they fit), for the windows, the monodromy
-        // and the chain: the same enclosures as computing them per product.
-        let factors = HeldFactors::new(&net.graph, &cum, gain);
         let phi: Vec<_> = grid
             .starts
             .iter()
@@ -449,12 +454,60 @@ pub fn check_certificate_with(
         }
     }
     for (i, claim) in cert.settle.iter().enumerate() {
+        let refusal = settle_refusal(claim, &net, &cum, gain, &factors, limits);
+        let words = statements::settle(i, periodic, claim.time.lower > 0.0);
+        let refusal = refusal
+            .or_else(|| words_refusal(&claim.statement, &words).map(|r| format!("statement: {r}")));
         c.push(
-            format!("settle[{i}]: ε = {}", claim.eps),
-            Some("settle claims are not checked by this version".to_string()),
+            format!(
+                "settle[{i}]: T*(ε = {}) ∈ [{}, {}]",
+                claim.eps, claim.time.lower, claim.time.upper
+            ),
+            refusal,
         );
     }
     Ok(report(c))
+}
+
+/// Re-proves `settle[i]` (`rigor::settle`): the upper end for every start cell of the
+/// witness's grid, the lower end by its grid points. `None` when both hold.
+fn settle_refusal(
+    claim: &SettleClaim,
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    factors: &HeldFactors,
+    limits: &WorkLimits,
+) -> Option<String> {
+    let (eps, t, w) = (claim.eps, claim.time, claim.witness);
+    if !(eps > 0.0 && eps < 1.0) {
+        return Some(format!("eps = {eps} is not in (0, 1)"));
+    }
+    if !(t.lower >= 0.0 && t.lower <= t.upper && t.upper.is_finite()) {
+        return Some("time: needs 0 ≤ lower ≤ upper < ∞".to_string());
+    }
+    if (t.lower > 0.0) != w.below.is_some() {
+        return Some("witness.below: given exactly when time.lower > 0".to_string());
+    }
+    if w.substeps == 0 || w.substeps > MAX_SUBSTEPS {
+        return Some(format!("witness.substeps: not in 1 … {MAX_SUBSTEPS}"));
+    }
+    // The work was bounded before any proof (`guard`).
+    let grid = match SettleGrid::new(&net.graph, cum, gain, w.substeps, factors.get()) {
+        Ok(g) => g,
+        Err(e) => return Some(e),
+    };
+    let n = net.graph.n() as f64;
+    let cap = (limits.transition_entries as f64 / (n * n)).clamp(1.0, 1e9) as usize;
+    if let Err(e) = verify_upper(&grid, eps, t.upper, cap) {
+        return Some(format!("time.upper: {e}"));
+    }
+    if let Some(pair) = w.below {
+        if let Err(e) = verify_lower(&grid, eps, t.lower, pair, cap) {
+            return Some(format!("time.lower: {e}"));
+        }
+    }
+    None
 }
 
 /// The largest magnitude of a time, window or gain in a certificate: ten times that of the
@@ -555,6 +608,47 @@ fn guard(
                 sig.len()
             ),
         )?;
+    }
+    // Settling times: the grid's cells and the steps to the claimed time, n³ work each.
+    let n3 = (net.graph.n() as f64).powi(3);
+    for (i, claim) in cert.settle.iter().enumerate() {
+        let field = format!("settle[{i}]");
+        magnitude(&format!("{field}.time.upper"), claim.time.upper)?;
+        magnitude(&format!("{field}.time.lower"), claim.time.lower)?;
+        let k = claim.witness.substeps.max(1) as f64;
+        let sig = &net.signals;
+        let cells = sig.len() as f64 * k;
+        let min_step = sig
+            .lengths
+            .iter()
+            .map(|h| h.inf() / k)
+            .fold(f64::INFINITY, f64::min);
+        let steps = if min_step > 0.0 {
+            cells + claim.time.upper.max(0.0) / min_step + 2.0
+        } else {
+            f64::INFINITY
+        };
+        limits.require(
+            "settle_work",
+            2.0 * steps * n3,
+            path,
+            &format!("{field}.time.upper"),
+            &format!(
+                "a settling time of {} on a grid of {} cells ({} parts per hold)",
+                num_text(claim.time.upper),
+                num_text(cells),
+                claim.witness.substeps
+            ),
+        )?;
+        if let Some((a, b)) = claim.witness.below {
+            limits.require(
+                "settle_work",
+                b.saturating_sub(a) as f64 * n3,
+                path,
+                &format!("{field}.witness.below"),
+                &format!("a lower witness of {} grid steps", b.saturating_sub(a)),
+            )?;
+        }
     }
     for (name, claim) in claims {
         if let Some(Witness::Chain(w)) = claim.as_ref().and_then(|c| c.witness.as_ref()) {
@@ -929,16 +1023,20 @@ fn bounds_refusal(record: &BoundsRecord, cert: &Certificate) -> Option<String> {
         return Some("`pe` is claimed, so it must be asked for and not unproved".to_string());
     }
     for key in &BOUND_NAMES[1..] {
-        let claimed = cert.rates.has(key);
+        let (claimed, label) = if *key == "settle" {
+            (!cert.settle.is_empty(), key.to_string())
+        } else {
+            (cert.rates.has(key), format!("rates.{key}"))
+        };
         if claimed && !asked(key) {
-            return Some(format!("rates.{key} is claimed but not asked for"));
+            return Some(format!("{label} is claimed but not asked for"));
         }
         if claimed && unproved(key) {
-            return Some(format!("rates.{key} is claimed but listed as unproved"));
+            return Some(format!("{label} is claimed but listed as unproved"));
         }
         if !claimed && asked(key) && !unproved(key) {
             return Some(format!(
-                "rates.{key} is asked for but neither claimed nor listed as unproved"
+                "{label} is asked for but neither claimed nor listed as unproved"
             ));
         }
     }

@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 pub const SCHEMA: &str = "pecert-certificate/1";
 
 /// The bound names of `bounds.asked` (and of `pecert certify --bounds`): `pe`, then the keys
-/// of `rates` in order. `periodic` also covers `limit.floquet`.
-pub const BOUND_NAMES: [&str; 7] = [
+/// of `rates` in order, then `settle`. `periodic` also covers `limit.floquet`.
+pub const BOUND_NAMES: [&str; 8] = [
     "pe",
     "paper",
     "paper_best",
@@ -19,6 +19,7 @@ pub const BOUND_NAMES: [&str; 7] = [
     "contraction",
     "periodic",
     "lyapunov",
+    "settle",
 ];
 
 /// `lower ≤ quantity ≤ upper`.

@@ -82,6 +82,27 @@ pub fn chain(name: &str, periodic: bool, pieces: usize) -> String {
     )
 }
 
+/// `settle[i]`: the settling time of the disagreement for `ε = settle[i].eps`, with the lower
+/// end's sentence only when `time.lower > 0` (`has_lower`).
+pub fn settle(i: usize, periodic: bool, has_lower: bool) -> String {
+    let times = if periodic {
+        "all real s ≤ t"
+    } else {
+        "all t_0 ≤ s ≤ t ≤ t_N"
+    };
+    let mut text = format!(
+        "‖δ(t)‖₂ ≤ ε·‖δ(s)‖₂ for {times} with t − s ≥ settle[{i}].time.upper, where ε = \
+         settle[{i}].eps and δ = x − mean(x)·1 the disagreement"
+    );
+    if has_lower {
+        text.push_str(&format!(
+            "; and the worst start needs longer than settle[{i}].time.lower: for some start s \
+             and some δ(s), ‖δ(s + θ)‖₂ > ε·‖δ(s)‖₂ for every 0 ≤ θ ≤ settle[{i}].time.lower"
+        ));
+    }
+    text
+}
+
 /// The note written when a breakpoint window is exactly not persistently exciting.
 pub fn silent_note(start: f64, silent_edges: &[&str]) -> String {
     format!(

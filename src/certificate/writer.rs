@@ -7,6 +7,7 @@ use crate::model::read::normalize;
 use crate::app::Optimized;
 use crate::bounds::paper_best::PaperBest;
 use crate::bounds::selection::{BoundName, BoundSet};
+use crate::bounds::settle::SettleTime;
 use crate::bounds::transition::{ContractionRate, PeriodicClaim, TransitionRates};
 use crate::bounds::{PaperAnalysis, PeBounds};
 use crate::model::Network;
@@ -14,8 +15,8 @@ use crate::model::Network;
 use super::format::{
     Assumptions, BottleneckReport, Bound, BoundsRecord, Certificate, ContractionWitness, Estimate,
     GramianWitness, InputRef, LambdaClaims, Limits, Mu1Report, OptimizerReport, PaperBestWitness,
-    PeClaims, RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness,
-    WitnessedBound, SCHEMA,
+    PeClaims, RateClaim, RateClaims, SettleClaim, SettleWitness, SolverRunRecord,
+    SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
 };
 use super::statements;
 
@@ -28,6 +29,7 @@ pub fn build_certificate(
     analysis: &PaperAnalysis,
     extra: &TransitionRates,
     best: Option<&PaperBest>,
+    settle: &[SettleTime],
     optimized: Option<&Optimized>,
     out: &Path,
 ) -> Certificate {
@@ -211,9 +213,33 @@ pub fn build_certificate(
         lyapunov: asked(BoundName::Lyapunov, lyapunov),
     };
     let floquet = floquet.filter(|_| bounds.contains(BoundName::Periodic));
+    let settle: Vec<SettleClaim> = if bounds.contains(BoundName::Settle) {
+        settle
+            .iter()
+            .enumerate()
+            .map(|(i, t)| SettleClaim {
+                eps: t.eps,
+                time: Bound {
+                    lower: t.lower,
+                    upper: t.upper,
+                },
+                statement: statements::settle(i, net.signals.periodic, t.lower > 0.0),
+                witness: SettleWitness {
+                    substeps: t.substeps,
+                    below: t.below,
+                },
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     let unproved = bounds
         .iter()
-        .filter(|&b| b != BoundName::Pe && !rates.has(b.key()))
+        .filter(|&b| match b {
+            BoundName::Pe => false,
+            BoundName::Settle => settle.is_empty(),
+            _ => !rates.has(b.key()),
+        })
         .map(|b| b.key().to_string())
         .collect();
     Certificate {
@@ -241,7 +267,7 @@ pub fn build_certificate(
         pe: pe_claims(pe),
         rates,
         limit: Limits { floquet },
-        settle: Vec::new(),
+        settle,
         optimizer,
         notes,
     }

@@ -22,7 +22,7 @@ pub struct LimitInfo {
 }
 
 /// Every limit, in the order of the README table.
-pub const LIMITS: [LimitInfo; 11] = [
+pub const LIMITS: [LimitInfo; 12] = [
     LimitInfo {
         name: "nodes",
         default: 200,
@@ -87,6 +87,13 @@ pub const LIMITS: [LimitInfo; 11] = [
         bounds: "metric dimension p = n − 1 of the Lyapunov SDP (--optimize; its \
                  interior-point cost grows like p⁶: p = 29 takes about a minute)",
     },
+    LimitInfo {
+        name: "settle_work",
+        default: 200_000_000_000,
+        bounds: "n³ × grid steps of one settling-time search or proof (each step one n×n \
+                 product and one norm test; the steps are the grid's cells plus the \
+                 settling time's worth of steps)",
+    },
 ];
 
 /// The limits in force (defaults: [`LIMITS`]).
@@ -103,6 +110,7 @@ pub struct WorkLimits {
     pub certificate_bytes: u64,
     pub trace_entries: u64,
     pub lyapunov_dim: u64,
+    pub settle_work: u64,
 }
 
 impl Default for WorkLimits {
@@ -125,6 +133,7 @@ impl Default for WorkLimits {
             certificate_bytes: d("certificate_bytes"),
             trace_entries: d("trace_entries"),
             lyapunov_dim: d("lyapunov_dim"),
+            settle_work: d("settle_work"),
         }
     }
 }
@@ -188,6 +197,7 @@ impl WorkLimits {
             "certificate_bytes" => self.certificate_bytes,
             "trace_entries" => self.trace_entries,
             "lyapunov_dim" => self.lyapunov_dim,
+            "settle_work" => self.settle_work,
             _ => return None,
         })
     }
@@ -205,6 +215,7 @@ impl WorkLimits {
             "certificate_bytes" => &mut self.certificate_bytes,
             "trace_entries" => &mut self.trace_entries,
             "lyapunov_dim" => &mut self.lyapunov_dim,
+            "settle_work" => &mut self.settle_work,
             _ => return None,
         })
     }

@@ -194,6 +194,31 @@ pub fn certify_text(c: &Certified) -> String {
             "1"
         );
     }
+    if asked(BoundName::Settle) && !c.settle.is_empty() {
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "{:<13} {:>16} {:>16} {:>12}",
+            "settle ε", "T* ≥", "T* ≤ (proved)", "upper/lower"
+        );
+        for (eps, r) in &c.settle {
+            let _ = match r {
+                Ok(t) => writeln!(
+                    o,
+                    "{:<13} {:>16} {:>16} {:>12}",
+                    format!("{eps:.3e}"),
+                    sig_down(t.lower),
+                    sig_up(t.upper),
+                    if t.lower > 0.0 {
+                        format!("{:.4}", t.upper / t.lower)
+                    } else {
+                        "-".to_string()
+                    }
+                ),
+                Err(_) => writeln!(o, "{:<13} {:>16}", format!("{eps:.3e}"), "not proved"),
+            };
+        }
+    }
     // Every "not proved" says why: which inequality failed, with the float numbers.
     let mut why: Vec<(&str, String)> = Vec::new();
     if a.rate.is_none() && asked(BoundName::Paper) {
@@ -214,6 +239,13 @@ pub fn certify_text(c: &Certified) -> String {
         ));
     }
     why.extend(t.unproved.iter().map(|(k, r)| (*k, r.clone())));
+    if asked(BoundName::Settle) {
+        why.extend(c.settle.iter().filter_map(|(eps, r)| {
+            r.as_ref()
+                .err()
+                .map(|e| ("settle", format!("ε = {eps:e}: {e}")))
+        }));
+    }
     if !why.is_empty() {
         let _ = writeln!(o, "\nnot proved, and why:");
         for (k, r) in why {

@@ -132,6 +132,21 @@ pub fn segment_factors(
     cum: &CumulativeIntegrals,
     gain: Interval,
 ) -> Result<Vec<NonNegMr>, String> {
+    segment_part_factors(graph, cum, gain, 1)
+}
+
+/// [`segment_factors`] for one of `parts` equal parts of each segment: `exp(−k (h_i/parts) L_i)`
+/// (`h_i/parts` enclosed; for `parts = 1` the division is exact and the factors are
+/// [`segment_factors`]'s). `Err` also for `parts = 0`.
+pub fn segment_part_factors(
+    graph: &Graph,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    parts: usize,
+) -> Result<Vec<NonNegMr>, String> {
+    if parts == 0 {
+        return Err("a segment has at least one part".into());
+    }
     if gain.is_empty() || !(gain.inf() >= 0.0) || !gain.sup().is_finite() {
         return Err("the gain must be a finite non-negative interval".into());
     }
@@ -160,7 +175,7 @@ pub fn segment_factors(
             return Err(format!("segment {i} has no finite length"));
         }
         let h = iv(h.inf().max(0.0), h.sup().max(0.0));
-        jobs.push(Some(gain * h));
+        jobs.push(Some(gain * (h / point(parts as f64))));
     }
     Ok(jobs
         .par_iter()

@@ -15,6 +15,7 @@ pub mod mr;
 pub mod pe;
 pub mod rates;
 pub mod scalar;
+pub mod settle;
 pub mod transition;
 pub mod window;
 

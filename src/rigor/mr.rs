@@ -326,7 +326,9 @@ impl NonNegMr {
 
     /// An enclosure of a midpoint–radius matrix with non-negative midpoints (a re-statement,
     /// rounded up): for a relative radius `r` chosen among `0, 2⁻⁵², 2⁻⁵¹, …, 2⁻³⁸` to make
-    /// `r + a` least (products add both up, `r` per unit entry and `a` per unit row sum), the
+    /// `r + k·a` least for `k` columns (products add both up; in a row summing to about 1,
+    /// `r` costs `r` and `a` costs `k·a` — long products of held factors tend to `11ᵀ/k`,
+    /// whose entries `1/k` then carry `r/k + a`), the
     /// absolute `a = max_ij (rad_ij − r·mid_ij)` (interval arithmetic, upper end, `≥ 0`), so
     /// `rad ≤ r·mid + a` entrywise. Unbounded when some midpoint is negative or not finite.
     pub fn from_mr(x: &MrMatrix) -> Self {
@@ -353,10 +355,11 @@ impl NonNegMr {
                 *ex = ex.max(d - r * m);
             }
         }
+        let width = cols as f64;
         let mut best = (excess[0], 0.0);
         for k in 1..16 {
             let (r, a) = (trials[k], excess[k]);
-            if r + a < best.0 + best.1 {
+            if r + width * a < width * best.0 + best.1 {
                 best = (a, r);
             }
         }

@@ -1,0 +1,299 @@
+//! `settle`: the worst-case settling time `T*(ε) = sup_s min{θ : ‖Φ(s + θ, s)‖ ≤ ε on 1⊥}` of
+//! the disagreement, searched in floating point on the grid of [`crate::rigor::settle`] and
+//! proved there (only its `verify_upper` and `verify_lower` make the claim).
+//!
+//! **Search.** For each start cell `q` the first grid point `D(q)` whose product `Φ(τ_D, τ_q)`
+//! has a float norm estimate below `ε`; `D` is non-decreasing in `q` (a later start has
+//! fewer factors), so one pass of two pointers over a sliding window finds all of them with
+//! amortised O(1) GEMMs per cell; `D(q)` is taken only where the checker's own test
+//! (`proves_below`) proves `‖Φ(τ_D, τ_q)‖ ≤ ε`. Then `upper = max_q (τ_{D(q)} − τ_{q−1})` (on a
+//! finite horizon, the cells from which `ε` is not reached before `t_N` add `t_N − τ_{q−1}`):
+//! the checker's `verify_upper` tests each cell at the last grid point within `upper`, at or
+//! after `D(q)`, where the true norm is smaller still. `lower = τ_j − τ_q` for the last
+//! `j < D(q)` whose norm is proved above `ε` (one vector), at the cell where that is largest. Both ends are within about two grid steps of `T*`, so a
+//! second pass on a finer grid (each hold cut into `K` parts) is run when the first leaves
+//! `upper > 1.015·lower`.
+
+use inari::Interval;
+use rayon::prelude::*;
+
+use crate::model::decimal::next_up;
+use crate::model::Graph;
+use crate::rigor::mr::NonNegMr;
+use crate::rigor::scalar::point;
+use crate::rigor::settle::{
+    norm_estimate, norm_witness, proves_above, proves_below, verify_lower, SettleGrid, Sliding,
+    MAX_SUBSTEPS,
+};
+use crate::rigor::transition::HeldFactors;
+use crate::rigor::window::CumulativeIntegrals;
+
+/// A proved settling time: `T*(eps) ∈ [lower, upper]` on the grid with `substeps` parts per
+/// hold; `below` the grid points of the lower end's proof.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettleTime {
+    pub eps: f64,
+    pub lower: f64,
+    pub upper: f64,
+    pub substeps: usize,
+    pub below: Option<(usize, usize)>,
+}
+
+/// The work a settling-time search may do.
+#[derive(Clone, Copy, Debug)]
+pub struct SettleBudget {
+    /// Most `n³ ×` grid steps (GEMMs) of one search and its proofs.
+    pub work: f64,
+    /// Most `n × n` products kept by the sliding window.
+    pub cap: usize,
+}
+
+/// The target ratio `upper / lower` below which no finer grid is tried.
+const TIGHT: f64 = 1.015;
+
+/// Relative margin of the float estimate below `ε` before a cell counts as settled.
+const MARGIN: f64 = 1e-6;
+
+/// The settling times for each `ε` (in parallel, each deterministic): `Err` says why no
+/// claim is made for that `ε`.
+pub fn settle_times(
+    graph: &Graph,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    factors: &HeldFactors,
+    eps: &[f64],
+    budget: SettleBudget,
+) -> Vec<Result<SettleTime, String>> {
+    eps.par_iter()
+        .map(|&e| settle_time(graph, cum, gain, factors, e, budget))
+        .collect()
+}
+
+/// One `ε` (module doc).
+pub fn settle_time(
+    graph: &Graph,
+    cum: &CumulativeIntegrals,
+    gain: Interval,
+    factors: &HeldFactors,
+    eps: f64,
+    budget: SettleBudget,
+) -> Result<SettleTime, String> {
+    if !(eps > 0.0 && eps < 1.0) {
+        return Err(format!("ε = {eps} is not in (0, 1)"));
+    }
+    let n3 = (graph.n() as f64).powi(3);
+    let steps = budget.work / n3;
+    let coarse = SettleGrid::new(graph, cum, gain, 1, factors.get())?;
+    let d = search(&coarse, eps, steps, budget.cap)?;
+    let mut best = prove(&coarse, eps, &d, budget)?;
+    if best.lower > 0.0 && best.upper > TIGHT * best.lower {
+        // About two grid steps separate the ends: cut each hold so that they are ≤ 1 % apart.
+        let k = (200.0 * coarse.max_step() / best.lower).ceil();
+        let k = if k.is_finite() {
+            (k as usize).clamp(2, MAX_SUBSTEPS)
+        } else {
+            MAX_SUBSTEPS
+        };
+        let cells = (cum.segments() * k) as f64;
+        if 3.0 * cells + best.upper / coarse.min_step() * k as f64 <= steps {
+            let fine = SettleGrid::new(graph, cum, gain, k, None)?;
+            if let Ok(d) = search(&fine, eps, steps, budget.cap) {
+                if let Ok(t) = prove(&fine, eps, &d, budget) {
+                    if t.upper < best.upper {
+                        best = t;
+                    }
+                }
+            }
+        }
+    }
+    Ok(best)
+}
+
+/// `D(q)` for `q = 1 … NK` (index `q − 1`; `None`: not reached before `t_N`), by the float
+/// estimate (module doc, "Search"); `Err` beyond `steps` grid steps.
+fn search(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    steps: f64,
+    cap: usize,
+) -> Result<Vec<Option<usize>>, String> {
+    let m = grid.cells();
+    let periodic = grid.periodic();
+    let target = eps * (1.0 - MARGIN);
+    let mut sl = Sliding::new(grid, 1, cap);
+    let mut d = Vec::with_capacity(m);
+    let mut taken = 0.0;
+    // The power iteration's vector, carried from one test to the next (a warm start).
+    let n = grid.n();
+    let mut v = nalgebra::DVector::from_fn(n, |i, _| ((i * 7919 % 13) as f64) - 6.0);
+    for q in 1..=m {
+        if sl.hi() <= q {
+            sl.move_to(sl.lo(), q + 1)?;
+            taken += 1.0;
+        }
+        sl.move_to(q, sl.hi())?;
+        loop {
+            if maybe_below(&sl, &mut v, target) && {
+                let phi = sl.product();
+                norm_estimate(&phi) + slack(&phi) <= target && proves_below(&phi, eps)
+            } {
+                d.push(Some(sl.hi()));
+                break;
+            }
+            if !periodic && sl.hi() >= m {
+                d.push(None);
+                break;
+            }
+            sl.push();
+            taken += 2.0; // the push, and its share of the front's rebuild
+            if taken > steps {
+                return Err(format!(
+                    "the settling time needs more than {steps:.0} grid steps (limit \
+                     settle_work; raise it with --limit settle_work=N)"
+                ));
+            }
+        }
+    }
+    Ok(d)
+}
+
+/// Steps back from a cell's last unsettled point searched for one whose norm is proved above
+/// `ε` (the search's margin and slack may leave the last few below it in truth).
+const LOWER_BACK: usize = 32;
+
+/// The largest `j' ≤ j` (at most [`LOWER_BACK`] below it) with `‖Φ(τ_j', τ_q)‖ > ε` proved
+/// by the checker's own test ([`verify_lower`]), or `None`: the product up to `j − LOWER_BACK`
+/// once, then one factor at a time.
+fn last_above(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    q: usize,
+    j: usize,
+    cap: usize,
+) -> Option<(usize, usize)> {
+    let from = j.saturating_sub(LOWER_BACK).max(q + 1);
+    let mut phi = NonNegMr::identity(grid.n());
+    for k in q..from {
+        phi = grid.factor(k).mul(&phi);
+    }
+    let mut found = None;
+    for end in from..=j {
+        if end > from {
+            phi = grid.factor(end - 1).mul(&phi);
+        }
+        if proves_above(&phi, eps, &norm_witness(&phi)) {
+            found = Some(end);
+        } else if found.is_some() {
+            break;
+        }
+    }
+    let end = found?;
+    // The checker recomputes the product from the factors; confirm with its own test.
+    let span = (grid.time(end) - grid.time(q)).inf().max(0.0);
+    verify_lower(grid, eps, span, (q, end), cap)
+        .ok()
+        .map(|_| (q, end))
+}
+
+/// What the enclosure's radius may add to the norm the proof can show (a float proposal):
+/// `|Φ − M| ≤ rM + aJ`, `‖M‖₂ ≈ 1` for a doubly stochastic product, `‖aJ‖₂ = na`, with a
+/// factor 4 for the change to the coordinates of `1⊥` and the proof's own roundings.
+fn slack(phi: &crate::rigor::mr::NonNegMr) -> f64 {
+    4.0 * (phi.rel + phi.abs * phi.rows() as f64)
+}
+
+/// False when a few steps of power iteration on `(MP)ᵀ(MP)` (`M` the float product of the
+/// window, `P = I − 11ᵀ/n`; matrix–vector products only) already show a Rayleigh quotient
+/// above `target²`: the window surely (in floats) does not settle, and no `n³` work is spent
+/// on it. True otherwise (the caller then estimates the norm in full). `v` is the warm start.
+fn maybe_below(sl: &Sliding<'_, '_>, v: &mut nalgebra::DVector<f64>, target: f64) -> bool {
+    let centre = |x: &mut nalgebra::DVector<f64>| {
+        let mean = x.mean();
+        x.add_scalar_mut(-mean);
+    };
+    for _ in 0..3 {
+        centre(v);
+        let norm = v.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return true;
+        }
+        *v /= norm;
+        let w = sl.apply_mid(v, false);
+        let r = w.norm_squared();
+        if r > target * target {
+            return false;
+        }
+        *v = sl.apply_mid(&w, true);
+    }
+    true
+}
+
+/// Proves the ends from `d` (module doc): the upper end for every cell, the lower end at the
+/// cell where it is largest (first of the best four that proves), else 0.
+fn prove(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    d: &[Option<usize>],
+    budget: SettleBudget,
+) -> Result<SettleTime, String> {
+    let m = grid.cells();
+    // Smallest float u with sup τ_j ≤ inf(τ_from + u) (or, `strict`, inf(τ_from + u) > sup τ_j).
+    let reach = |from: usize, to: usize, strict: bool| {
+        let (a, b) = (grid.time(from), grid.time(to));
+        let mut u = (b - a).sup().max(0.0);
+        let ok = |u: f64| {
+            let r = (a + point(u)).inf();
+            if strict {
+                r > b.sup()
+            } else {
+                r >= b.sup()
+            }
+        };
+        while !ok(u) {
+            u = next_up(u);
+        }
+        u
+    };
+    let mut upper = 0.0f64;
+    for (i, dq) in d.iter().enumerate() {
+        let q = i + 1;
+        match dq {
+            Some(j) => upper = upper.max(reach(q - 1, *j, false)),
+            None => {
+                if q == 1 {
+                    return Err(
+                        "ε is not reached from the first sample before the horizon ends".into(),
+                    );
+                }
+                upper = upper.max(reach(q - 1, m, true));
+                break; // later cells start later: the same bound covers them
+            }
+        }
+    }
+    // The lower end: the cells whose last unsettled point lies farthest from their start.
+    let mut cands: Vec<(f64, usize, usize)> = d
+        .iter()
+        .enumerate()
+        .filter_map(|(i, dq)| {
+            let q = i + 1;
+            let j = (*dq)?.checked_sub(1)?;
+            (j > q).then(|| ((grid.time(j) - grid.time(q)).inf(), q, j))
+        })
+        .collect();
+    cands.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let below = cands
+        .iter()
+        .take(4)
+        .find_map(|&(_, q, j)| last_above(grid, eps, q, j, budget.cap));
+    let (lower, below) = match below {
+        Some((q, j)) => ((grid.time(j) - grid.time(q)).inf().max(0.0), Some((q, j))),
+        None => (0.0, None),
+    };
+    Ok(SettleTime {
+        eps,
+        lower,
+        upper,
+        substeps: grid.substeps,
+        below,
+    })
+}

@@ -1,0 +1,470 @@
+//! Settling times of the disagreement `δ = x − mean(x)·1`: the time grid, ordered products of
+//! held factors over a sliding window of it, and the two norm proofs on `1⊥`
+//! (docs/design.md, "Settling times").
+//!
+//! **Monotonicity.** Each held factor `exp(−kθL)` (`L` a weighted Laplacian with weights
+//! `≥ 0`, `θ ≥ 0`) is symmetric positive semi-definite with largest eigenvalue 1, fixes `1`
+//! and maps `1⊥` into itself, so its 2-norm on `1⊥` is at most 1. Hence for
+//! `s ≤ s′ ≤ t′ ≤ t`, `Φ(t, s) = Φ(t, t′) Φ(t′, s′) Φ(s′, s)` and
+//! `‖Φ(t, s)‖ ≤ ‖Φ(t′, s′)‖` (norms on `1⊥` here and below). This holds for the true
+//! transitions, partial holds included; no enclosure of a partial hold is needed.
+//!
+//! **Grid.** With `K = substeps`, `τ_q = t_i + r·h_i/K` for `q = iK + r`, `0 ≤ r < K`,
+//! `h_i = t_{i+1} − t_i`, and `τ_{NK} = t_N` (real numbers; [`SettleGrid::time`] encloses
+//! them). For periodic signals `τ_{q + NK} = τ_q + τ`. The factor `F_q = exp(−k(h_i/K)L_i)`
+//! maps `δ(τ_q)` to `δ(τ_{q+1})` ([`SettleGrid::factor`], enclosed by
+//! [`segment_part_factors`]).
+//!
+//! **Upper claim** ([`verify_upper`]). Suppose that for every start cell `[τ_{q−1}, τ_q]`,
+//! `q = 1 … NK`, some grid point `τ_j` with `τ_j ≤ τ_{q−1} + U` has `‖Φ(τ_j, τ_q)‖ ≤ ε`, or
+//! (finite horizon) `τ_{q−1} + U > t_N`. Then `‖δ(t)‖ ≤ ε‖δ(s)‖` whenever `t − s ≥ U`: for
+//! `s` in cell `q`, `[τ_q, τ_j] ⊆ [s, t]`, and monotonicity applies (on a finite horizon, a
+//! cell of the second kind has no `t ≤ t_N` with `t − s ≥ U`). The cells cover `[t_0, t_N]`,
+//! and for periodic signals every real `s` (the signals, hence `Φ`, are `τ`-periodic).
+//!
+//! **Lower claim** ([`verify_lower`]). If `‖Φ(τ_j, τ_q)‖ > ε`, then for `s = τ_q` and every
+//! `θ ≤ τ_j − τ_q`, `‖Φ(s + θ, s)‖ ≥ ‖Φ(τ_j, τ_q)‖ > ε`: the worst-case settling time exceeds
+//! `τ_j − τ_q`.
+//!
+//! **Norms.** `Φ` acts on the coordinates `z` of `1⊥` (`δ = Qz`, `Q = [I; −1ᵀ]`) as
+//! `A = [I 0]ΦQ` with `‖δ‖² = zᵀG₀z`, `G₀ = QᵀQ = I + 11ᵀ` (as `rigor::transition` does), so
+//! `‖Φ‖ ≤ ε` on `1⊥` is `AᵀG₀A ⪯ ε²G₀`, proved for every member of the enclosure by
+//! [`proves_below`] (float GEMMs with a proved error bound, then Rump's verified Cholesky).
+//! `‖Φ‖ > ε` is shown by one vector: `‖ΦQz‖² > ε²·zᵀG₀z` in interval arithmetic for every
+//! member of the enclosure (the true `Φ` is one).
+
+use inari::Interval;
+
+use crate::model::Graph;
+
+use super::chain::segment_part_factors;
+use super::eigen::{float_extremes, sym_eigen};
+use nalgebra::DMatrix;
+
+use super::cholesky::prove_pd_float;
+use super::mr::{add_up, spacing, up, MrMatrix, NonNegMr};
+use super::scalar::point;
+use super::window::CumulativeIntegrals;
+
+/// Finest grid a certificate may ask for: parts per hold interval.
+pub const MAX_SUBSTEPS: usize = 256;
+
+/// The time grid of a settling-time proof and its factors (module doc, "Grid").
+pub struct SettleGrid<'c> {
+    pub cum: &'c CumulativeIntegrals,
+    /// `K`: equal parts per hold interval.
+    pub substeps: usize,
+    /// One factor per segment: `exp(−k(h_i/K)L_i)`, enclosed.
+    factors: std::borrow::Cow<'c, [NonNegMr]>,
+    n: usize,
+}
+
+impl<'c> SettleGrid<'c> {
+    /// The grid with `substeps` parts per hold; for `substeps = 1` the segment factors
+    /// `cached` are used when given (they are the same enclosures).
+    pub fn new(
+        graph: &Graph,
+        cum: &'c CumulativeIntegrals,
+        gain: Interval,
+        substeps: usize,
+        cached: Option<&'c [NonNegMr]>,
+    ) -> Result<SettleGrid<'c>, String> {
+        if substeps == 0 {
+            return Err("substeps must be at least 1".into());
+        }
+        let factors = match cached {
+            Some(f) if substeps == 1 && f.len() == cum.segments() => std::borrow::Cow::Borrowed(f),
+            _ => std::borrow::Cow::Owned(segment_part_factors(graph, cum, gain, substeps)?),
+        };
+        Ok(SettleGrid {
+            cum,
+            substeps,
+            factors,
+            n: graph.n(),
+        })
+    }
+
+    /// `NK`: the start cells of one period (or of the horizon).
+    pub fn cells(&self) -> usize {
+        self.cum.segments() * self.substeps
+    }
+
+    pub fn periodic(&self) -> bool {
+        self.cum.period.is_some()
+    }
+
+    /// Agents `n`.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// `τ_q`, enclosed. For finite horizons `q ≤ NK`.
+    pub fn time(&self, q: usize) -> Interval {
+        let m = self.cells();
+        let (wraps, r) = if q == m && !self.periodic() {
+            (0, m)
+        } else {
+            (q / m, q % m)
+        };
+        let (seg, sub) = (r / self.substeps, r % self.substeps);
+        let times = &self.cum.times;
+        let mut t = times[seg];
+        if sub > 0 {
+            let h = times[seg + 1] - times[seg];
+            t = t + point(sub as f64) * (h / point(self.substeps as f64));
+        }
+        if wraps > 0 {
+            let tau = self.cum.period.expect("wraps only for periodic signals");
+            t = t + point(wraps as f64) * tau;
+        }
+        t
+    }
+
+    /// `F_q`, the factor from `τ_q` to `τ_{q+1}` (enclosed).
+    pub fn factor(&self, q: usize) -> &NonNegMr {
+        &self.factors[(q % self.cells()) / self.substeps]
+    }
+
+    /// A lower bound on every grid step `τ_{q+1} − τ_q` (0 when one may be empty).
+    pub fn min_step(&self) -> f64 {
+        let times = &self.cum.times;
+        let k = point(self.substeps as f64);
+        (0..self.cum.segments())
+            .map(|i| ((times[i + 1] - times[i]) / k).inf().max(0.0))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// An upper bound on every grid step.
+    pub fn max_step(&self) -> f64 {
+        let times = &self.cum.times;
+        let k = point(self.substeps as f64);
+        (0..self.cum.segments())
+            .map(|i| ((times[i + 1] - times[i]) / k).sup())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The products `Φ(τ_hi, τ_lo)` of consecutive grid factors over a window `[lo, hi]` whose
+/// ends only move forward, by the two-stack queue: `back = Φ(τ_hi, τ_pivot)` grows by one
+/// GEMM per step of `hi`, `front[i − base] = Φ(τ_pivot, τ_i)` for `lo ≤ i < pivot` is rebuilt
+/// (one GEMM per entry) when `lo` reaches the pivot, so each product costs amortised O(1)
+/// GEMMs. Every product is an enclosure ([`NonNegMr::mul`]).
+pub struct Sliding<'g, 'c> {
+    grid: &'g SettleGrid<'c>,
+    lo: usize,
+    hi: usize,
+    pivot: usize,
+    base: usize,
+    front: Vec<NonNegMr>,
+    back: NonNegMr,
+    /// Most entries of `front` allowed (memory bound).
+    cap: usize,
+}
+
+impl<'g, 'c> Sliding<'g, 'c> {
+    /// The empty window `[start, start]` (its product is `I`); `front` holds at most `cap`
+    /// matrices.
+    pub fn new(grid: &'g SettleGrid<'c>, start: usize, cap: usize) -> Self {
+        Sliding {
+            grid,
+            lo: start,
+            hi: start,
+            pivot: start,
+            base: start,
+            front: Vec::new(),
+            back: NonNegMr::identity(grid.n()),
+            cap,
+        }
+    }
+
+    pub fn lo(&self) -> usize {
+        self.lo
+    }
+
+    pub fn hi(&self) -> usize {
+        self.hi
+    }
+
+    /// `hi ← hi + 1`.
+    pub fn push(&mut self) {
+        self.back = self.grid.factor(self.hi).mul(&self.back);
+        self.hi += 1;
+    }
+
+    /// `lo ← lo + 1` (requires `lo < hi`); `Err` when the rebuilt front would exceed the cap.
+    pub fn pop(&mut self) -> Result<(), String> {
+        assert!(self.lo < self.hi, "pop of an empty window");
+        if self.lo == self.pivot {
+            let len = self.hi - self.lo;
+            if len > self.cap {
+                return Err(format!(
+                    "a settling window of {len} grid steps exceeds the memory bound of {} \
+                     n×n products",
+                    self.cap
+                ));
+            }
+            let mut front = Vec::with_capacity(len);
+            let mut p = NonNegMr::identity(self.grid.n());
+            for i in (self.lo..self.hi).rev() {
+                p = p.mul(self.grid.factor(i));
+                front.push(p.clone());
+            }
+            front.reverse();
+            self.front = front;
+            self.base = self.lo;
+            self.pivot = self.hi;
+            self.back = NonNegMr::identity(self.grid.n());
+        }
+        self.lo += 1;
+        Ok(())
+    }
+
+    /// Moves the window to `[lo, hi]` (both at least the current ends, `lo ≤ hi`).
+    pub fn move_to(&mut self, lo: usize, hi: usize) -> Result<(), String> {
+        while self.hi < hi {
+            self.push();
+        }
+        while self.lo < lo {
+            self.pop()?;
+        }
+        Ok(())
+    }
+
+    /// `M v` and `Mᵀ v` for the float midpoint `M` of `Φ(τ_hi, τ_lo)`, by matrix–vector
+    /// products with the two stacks (O(n²), no product formed; a proposal).
+    pub fn apply_mid(&self, v: &nalgebra::DVector<f64>, transpose: bool) -> nalgebra::DVector<f64> {
+        let front = (self.lo != self.pivot).then(|| &self.front[self.lo - self.base].mid);
+        let back = &self.back.mid;
+        if transpose {
+            let u = back.tr_mul(v);
+            match front {
+                Some(f) => f.tr_mul(&u),
+                None => u,
+            }
+        } else {
+            let u = match front {
+                Some(f) => f * v,
+                None => v.clone(),
+            };
+            back * u
+        }
+    }
+
+    /// `Φ(τ_hi, τ_lo)`, enclosed.
+    pub fn product(&self) -> NonNegMr {
+        if self.lo == self.pivot {
+            self.back.clone()
+        } else {
+            self.back.mul(&self.front[self.lo - self.base])
+        }
+    }
+}
+
+/// Proves `‖Φ‖₂ ≤ eps` on `1⊥` for every member of the enclosure `phi` (node coordinates;
+/// module doc, "Norms"), in midpoint–radius arithmetic throughout (every step proved in
+/// [`super::mr`]):
+/// 1. `Φ` entrywise (`NonNegMr::to_mr`), then `A = [I 0]ΦQ`, `A_ab = Φ_ab − Φ_a,n−1`
+///    (`MrMatrix::sub` of two sub-matrices: exact slicing);
+/// 2. `C = Aᵀ(G₀A)` (`MrMatrix::mul`, float GEMMs with the a-priori error bound);
+/// 3. `S = e G₀ − C` with the float `e ≤ ε²` (`eG₀` exact: entries `e`, `2e`): if
+///    `eG₀ − C ≻ 0` then `ε²G₀ − C = (eG₀ − C) + (ε² − e)G₀ ≻ 0`;
+/// 4. `S` symmetrised — `s_ij = fl((m_ij + m_ji)/2)`, the same float for `(j, i)`; a symmetric
+///    member `X` has `|X_ij − s_ij| ≤ max(r_ij, r_ji) + max(|m_ij − s_ij|, |m_ji − s_ij|)`
+///    (bounded with upward-rounded float operations, see the comment in the code) — and
+///    `‖X − S_sym‖₂ ≤ ‖R‖_∞` for the non-negative symmetric radius `R` (largest row sum,
+///    each addition rounded up);
+/// 5. Rump's test ([`prove_pd_float`]) of `S_sym` with that radius.
+pub fn proves_below(phi: &NonNegMr, eps: f64) -> bool {
+    if !phi.is_bounded() || !(eps > 0.0) {
+        return false;
+    }
+    let n = phi.rows();
+    if n < 2 {
+        return true; // 1⊥ = {0}
+    }
+    let m = n - 1;
+    let f = phi.to_mr();
+    let left = MrMatrix {
+        mid: f.mid.view((0, 0), (m, m)).into_owned(),
+        rad: f.rad.view((0, 0), (m, m)).into_owned(),
+    };
+    let last = MrMatrix {
+        mid: DMatrix::from_fn(m, m, |a, _| f.mid[(a, m)]),
+        rad: DMatrix::from_fn(m, m, |a, _| f.rad[(a, m)]),
+    };
+    let a = left.sub(&last);
+    let g0 = MrMatrix::from_f64(&DMatrix::from_fn(
+        m,
+        m,
+        |i, j| if i == j { 2.0 } else { 1.0 },
+    ));
+    let c = a.transpose().mul(&g0.mul(&a));
+    let e = point(eps).sqr().inf();
+    if !(e > 0.0) {
+        return false;
+    }
+    let eg = MrMatrix::from_f64(&DMatrix::from_fn(
+        m,
+        m,
+        |i, j| if i == j { 2.0 * e } else { e },
+    ));
+    let s = eg.sub(&c);
+    let mut sym = DMatrix::zeros(m, m);
+    let mut norm = 0.0f64;
+    for i in 0..m {
+        let mut row = 0.0f64;
+        for j in 0..m {
+            let (mij, mji) = (s.mid[(i, j)], s.mid[(j, i)]);
+            let c = 0.5 * (mij + mji);
+            sym[(i, j)] = c;
+            // |m_ij − c| and |m_ji − c| are at most |m_ij − m_ji|/2 + |c − (m_ij + m_ji)/2|:
+            // d = fl(m_ij − m_ji) is within spacing(d) of the difference, and c within
+            // 2·spacing(c) of the mean (half an ulp of the sum is one ulp of c; `·0.5` may
+            // round only below the normal range, by η/2).
+            let d = mij - mji;
+            let half = up(0.5 * add_up(d.abs(), spacing(d)));
+            let off = add_up(half, 2.0 * spacing(c));
+            let r = s.rad[(i, j)].max(s.rad[(j, i)]);
+            row = add_up(row, add_up(r, off));
+        }
+        norm = norm.max(row);
+    }
+    if !(norm.is_finite() && sym.iter().all(|x| x.is_finite())) {
+        return false;
+    }
+    prove_pd_float(&sym, norm).is_ok()
+}
+
+/// Proves `‖Φ Q z‖₂² > eps²·zᵀG₀z` for every member `Φ` of the enclosure `phi`, i.e.
+/// `‖Φ‖₂ > eps` on `1⊥` (module doc, "Norms"). `z` has `n − 1` entries.
+pub fn proves_above(phi: &NonNegMr, eps: f64, z: &[f64]) -> bool {
+    let n = phi.rows();
+    if !phi.is_bounded() || z.len() + 1 != n || z.iter().any(|x| !x.is_finite()) {
+        return false;
+    }
+    // δ = Qz: the first n − 1 entries are z, the last −Σz (enclosed).
+    let last = z.iter().fold(point(0.0), |s, &x| s - point(x));
+    let delta: Vec<Interval> = z.iter().map(|&x| point(x)).chain([last]).collect();
+    let norm2 = |v: &[Interval]| v.iter().fold(point(0.0), |s, x| s + x.sqr());
+    let phi = phi.to_imatrix();
+    let image: Vec<Interval> = (0..n)
+        .map(|i| (0..n).fold(point(0.0), |s, j| s + phi[(i, j)] * delta[j]))
+        .collect();
+    let lhs = norm2(&image);
+    let rhs = point(eps).sqr() * norm2(&delta);
+    lhs.inf() > rhs.sup()
+}
+
+/// Float estimate of `‖Φ‖₂` on `1⊥` from the midpoint `M` (a proposal): `σ_max(M P)`,
+/// `P = I − 11ᵀ/n`, from the largest eigenvalue of `(MP)ᵀ(MP)`.
+pub fn norm_estimate(phi: &NonNegMr) -> f64 {
+    let c = centred_mid(phi);
+    let g = c.transpose() * &c;
+    let n = g.nrows();
+    let rows: Vec<f64> = (0..n * n).map(|k| g[(k / n, k % n)]).collect();
+    float_extremes(&rows, n).1.max(0.0).sqrt()
+}
+
+/// A float vector `z` (coordinates of `1⊥`) nearly attaining `‖Φ‖₂` on `1⊥`, for
+/// [`proves_above`] (a proposal: the top right singular vector of `MP`, centred).
+pub fn norm_witness(phi: &NonNegMr) -> Vec<f64> {
+    let c = centred_mid(phi);
+    let g = c.transpose() * &c;
+    let (_, vecs) = sym_eigen((&g + g.transpose()) * 0.5);
+    let n = g.nrows();
+    let v: Vec<f64> = (0..n).map(|i| vecs[(i, n - 1)]).collect();
+    let mean = v.iter().sum::<f64>() / n as f64;
+    v[..n - 1].iter().map(|x| x - mean).collect()
+}
+
+/// `M P` for the midpoint `M` of `phi`, `P = I − 11ᵀ/n` (float).
+fn centred_mid(phi: &NonNegMr) -> nalgebra::DMatrix<f64> {
+    let m = &phi.mid;
+    let n = m.nrows();
+    let rows: Vec<f64> = (0..n).map(|i| m.row(i).sum() / n as f64).collect();
+    nalgebra::DMatrix::from_fn(n, n, |i, j| m[(i, j)] - rows[i])
+}
+
+/// Proves the upper claim for `eps` and `upper` (module doc, "Upper claim"): for every cell
+/// `q`, the last grid point `τ_j` with `sup τ_j ≤ inf(τ_{q−1} + upper)` has `‖Φ(τ_j, τ_q)‖ ≤
+/// eps` ([`proves_below`]), unless on a finite horizon `inf(τ_{q−1} + upper) > sup t_N`.
+/// `cap` bounds the sliding window's memory ([`Sliding`]). `Err` names the first cell that
+/// is not proved.
+pub fn verify_upper(grid: &SettleGrid<'_>, eps: f64, upper: f64, cap: usize) -> Result<(), String> {
+    if !(eps > 0.0 && eps < 1.0) || !(upper > 0.0 && upper.is_finite()) {
+        return Err("needs 0 < eps < 1 and a finite positive time".into());
+    }
+    let m = grid.cells();
+    let periodic = grid.periodic();
+    let u = point(upper);
+    let end = (!periodic).then(|| grid.time(m).sup());
+    let mut sl = Sliding::new(grid, 1, cap);
+    let mut j = 1;
+    for q in 1..=m {
+        let reach = (grid.time(q - 1) + u).inf();
+        if end.is_some_and(|e| reach > e) {
+            break; // this cell and every later one: no t ≤ t_N with t − s ≥ upper
+        }
+        while (periodic || j < m) && grid.time(j + 1).sup() <= reach {
+            j += 1;
+        }
+        if j <= q || grid.time(j).sup() > reach {
+            return Err(format!(
+                "start cell {q} (τ from {:e}): no grid point after τ_{q} within the time",
+                grid.time(q - 1).inf()
+            ));
+        }
+        sl.move_to(q, j)?;
+        if !proves_below(&sl.product(), eps) {
+            return Err(format!(
+                "‖Φ(τ_{j}, τ_{q})‖ ≤ ε on 1⊥ is not proved (start cell {q}, τ from {:e} to {:e})",
+                grid.time(q - 1).inf(),
+                grid.time(q).sup()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Proves the lower claim `T*(eps) ≥ lower` by the grid points `(start, end)` (module doc,
+/// "Lower claim"): `inf(τ_end − τ_start) ≥ lower` and `‖Φ(τ_end, τ_start)‖ > eps`
+/// ([`proves_above`] with the vector of [`norm_witness`]). `max_steps` bounds `end − start`.
+pub fn verify_lower(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    lower: f64,
+    (start, end): (usize, usize),
+    max_steps: usize,
+) -> Result<(), String> {
+    if !(eps > 0.0 && eps < 1.0) || !(lower >= 0.0) {
+        return Err("needs 0 < eps < 1 and a time ≥ 0".into());
+    }
+    if start >= end || (!grid.periodic() && end > grid.cells()) {
+        return Err(format!(
+            "the grid points ({start}, {end}) are not a window of the grid (start < end ≤ {})",
+            grid.cells()
+        ));
+    }
+    if end - start > max_steps {
+        return Err(format!(
+            "the witness spans {} grid steps, more than the limit {max_steps}",
+            end - start
+        ));
+    }
+    let span = (grid.time(end) - grid.time(start)).inf();
+    if !(span >= lower) {
+        return Err(format!(
+            "τ_{end} − τ_{start} ≥ {span:e} does not reach the lower time {lower:e}"
+        ));
+    }
+    let mut phi = NonNegMr::identity(grid.n());
+    for q in start..end {
+        phi = grid.factor(q).mul(&phi);
+    }
+    let z = norm_witness(&phi);
+    if proves_above(&phi, eps, &z) {
+        Ok(())
+    } else {
+        Err(format!("‖Φ(τ_{end}, τ_{start})‖ > ε on 1⊥ is not proved"))
+    }
+}
