@@ -19,6 +19,7 @@ pub use graph::{Edge, Graph};
 pub use limits::WorkLimits;
 pub use network::{
     load_network, load_network_from, load_network_limited, CertifySection, InputFile, Network,
+    RequireSection, RequiredNumber, SettleRequirement,
 };
 pub use read::{
     open_input, read_input, Confinement, InputPolicy, InputRole, InputStream,

@@ -24,6 +24,45 @@ pub struct CertifySection {
     pub window: Option<Decimal>,
 }
 
+/// A number of the `[require]` section: the decimal as written in the file, and its exact
+/// value (enclosed, a point when the decimal is a binary64 value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RequiredNumber {
+    /// The numeral exactly as it is spelled in the network file (e.g. `1e-3`).
+    pub written: String,
+    pub value: Decimal,
+}
+
+/// `[require] settle = [{ eps = ε, within = W }]`: the disagreement must provably shrink by the
+/// factor `ε` within the time `W` (`0 < ε < 1`, `W > 0`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettleRequirement {
+    pub eps: RequiredNumber,
+    pub within: RequiredNumber,
+}
+
+/// The optional `[require]` section: what a certificate of this network must prove. Each
+/// requirement gets a verdict in the certificate (`requirements`); `certify` and `check`
+/// exit 1 when one is not met.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RequireSection {
+    /// `rate = R`: some proved exponential rate of the disagreement is at least `R > 0`.
+    pub rate: Option<RequiredNumber>,
+    /// `settle = [...]`, in the order written.
+    pub settle: Vec<SettleRequirement>,
+}
+
+impl RequireSection {
+    /// The number of requirements (the rate first, then each settle item).
+    pub fn len(&self) -> usize {
+        usize::from(self.rate.is_some()) + self.settle.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 /// An input file named by a certificate: path (as the user would write it, relative to the
 /// network file for the signals) and SHA-256 of its bytes (lower-case hex).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -43,6 +82,8 @@ pub struct Network {
     pub graph: Graph,
     pub signals: Signals,
     pub certify: CertifySection,
+    /// What a certificate must prove (`[require]`; empty when the file has none).
+    pub require: RequireSection,
     /// The network file, then the signals file.
     pub inputs: Vec<InputFile>,
 }
@@ -264,6 +305,7 @@ pub fn load_network_from(
         graph,
         signals,
         certify: CertifySection::default(),
+        require: RequireSection::default(),
         inputs: vec![
             InputFile {
                 path: path.to_path_buf(),
@@ -306,6 +348,9 @@ pub fn load_network_from(
             )?;
             net.certify.window = Some(window);
         }
+    }
+    if let Some(r) = &raw.require {
+        net.require = src.require(r)?;
     }
     Ok(net)
 }
@@ -522,6 +567,9 @@ struct RawNetwork {
     edges: Option<Spanned<Vec<Spanned<RawEdge>>>>,
     signals: Option<Spanned<RawSignals>>,
     certify: Option<Spanned<RawCertify>>,
+    // Not `Spanned`: the toml crate cannot span a table made implicitly by
+    // `[[require.settle]]` headers.
+    require: Option<RawRequire>,
 }
 
 #[derive(Deserialize)]
@@ -539,6 +587,49 @@ struct RawSignals {
 struct RawCertify {
     tree: Option<Spanned<Vec<Spanned<String>>>>,
     window: Option<Spanned<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table [require] with the optional keys `rate` and `settle`"
+)]
+struct RawRequire {
+    rate: Option<Spanned<toml::Value>>,
+    settle: Option<Spanned<RawSettleList>>,
+}
+
+#[derive(Deserialize)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a table { eps = …, within = … } of `require.settle`"
+)]
+struct RawSettle {
+    eps: Option<Spanned<toml::Value>>,
+    within: Option<Spanned<toml::Value>>,
+}
+
+/// `require.settle`: an array of tables (inline, or `[[require.settle]]` headers).
+struct RawSettleList(Vec<Spanned<RawSettle>>);
+
+impl<'de> Deserialize<'de> for RawSettleList {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawSettleList;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array of tables `require.settle = [{ eps = …, within = … }, …]`")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawSettleList, A::Error> {
+                let mut items = Vec::new();
+                while let Some(s) = seq.next_element::<Spanned<RawSettle>>()? {
+                    items.push(s);
+                }
+                Ok(RawSettleList(items))
+            }
+        }
+        d.deserialize_seq(V)
+    }
 }
 
 /// `nodes = ["a", "b"]` or `nodes = 4`.
@@ -738,6 +829,66 @@ impl<'a> Source<'a> {
             };
             self.field_at(field, v.span(), msg)
         })
+    }
+
+    /// The `[require]` section: `rate > 0`; each settle item has `0 < eps < 1` and
+    /// `within > 0`. Every number is entered exactly and kept as written. Errors name the
+    /// field (`require.rate`, `require.settle[i].eps`, …) and its line.
+    fn require(&self, raw: &RawRequire) -> Result<RequireSection, InputError> {
+        let written = |v: &Spanned<toml::Value>, field: &str| -> Result<_, InputError> {
+            Ok(RequiredNumber {
+                written: self.slice(v.span()).to_string(),
+                value: self.number(v, field)?,
+            })
+        };
+        let refuse = |field: &str, v: &Spanned<toml::Value>, what: &str| {
+            self.field_at(
+                field,
+                v.span(),
+                format!("{what}, found {}", excerpt(self.slice(v.span()))),
+            )
+        };
+        let mut out = RequireSection::default();
+        if let Some(r) = &raw.rate {
+            let field = "require.rate";
+            let rate = written(r, field)?;
+            if !(rate.value.enclosure.inf() > 0.0) {
+                return Err(refuse(
+                    field,
+                    r,
+                    "the required rate must be > 0 (a proved exponential rate of the \
+                     disagreement at least this)",
+                ));
+            }
+            out.rate = Some(rate);
+        }
+        for (i, item) in raw.settle.iter().flat_map(|l| &l.get_ref().0).enumerate() {
+            let line = Some(self.line_of(item.span()));
+            let s = item.get_ref();
+            let eps_field = format!("require.settle[{i}].eps");
+            let within_field = format!("require.settle[{i}].within");
+            let eps_raw = self.required(s.eps.as_ref(), &eps_field, line)?;
+            let within_raw = self.required(s.within.as_ref(), &within_field, line)?;
+            let eps = written(eps_raw, &eps_field)?;
+            let e = eps.value.enclosure;
+            if !(e.inf() > 0.0 && e.sup() < 1.0) {
+                return Err(refuse(
+                    &eps_field,
+                    eps_raw,
+                    "ε must be > 0 and < 1 (the factor by which the disagreement must shrink)",
+                ));
+            }
+            let within = written(within_raw, &within_field)?;
+            if !(within.value.enclosure.inf() > 0.0) {
+                return Err(refuse(
+                    &within_field,
+                    within_raw,
+                    "the time must be > 0 (within it the disagreement must shrink by ε)",
+                ));
+            }
+            out.settle.push(SettleRequirement { eps, within });
+        }
+        Ok(out)
     }
 
     fn graph(
