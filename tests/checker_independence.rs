@@ -1,5 +1,6 @@
-//! The trusted checker depends on the model, the certificate format and the interval layer
-//! only — never on the analysis (`bounds`), the optimiser (`optimize`), the reports or the
+//! The trusted checker depends on the model, the certificate format, its words
+//! (`statements`), the requirement verdicts (`requirements`) and the interval layer only —
+//! never on the analysis (`bounds`), the optimiser (`optimize`), the reports or the
 //! application layer. This test reads the sources, so the rule cannot erode unnoticed.
 
 fn crate_imports(path: &str) -> Vec<String> {
@@ -12,9 +13,16 @@ fn crate_imports(path: &str) -> Vec<String> {
 
 #[test]
 fn checker_and_format_reach_only_model_format_and_rigor() {
-    for file in ["src/certificate/checker.rs", "src/certificate/format.rs"] {
+    for file in [
+        "src/certificate/checker.rs",
+        "src/certificate/format.rs",
+        "src/certificate/statements.rs",
+        "src/certificate/requirements.rs",
+    ] {
         let lines = crate_imports(file);
-        assert!(!lines.is_empty() || file.ends_with("format.rs"));
+        assert!(
+            !lines.is_empty() || file.ends_with("format.rs") || file.ends_with("statements.rs")
+        );
         for l in &lines {
             for forbidden in [
                 "crate::bounds",

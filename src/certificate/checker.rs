@@ -1,8 +1,10 @@
 //! The trusted checker: re-proves every claim of a certificate from its inputs.
 //!
-//! It depends on the model (to read the inputs), the format, and the interval layer only —
-//! never on `bounds` or `optimize` — so whatever found the certificate, the proof here is
-//! independent of it. Every claim gets one line: it holds, or it is refused with the reason.
+//! It depends on the model (to read the inputs), the format, its words (`statements`), the
+//! requirement verdicts (`requirements`) and the interval layer only — never on `bounds` or
+//! `optimize` — so whatever found the certificate, the proof here is independent of it. Every
+//! claim gets one line: it holds, or it is refused with the reason. Then each requirement of
+//! the network file's `[require]` gets a verdict from the claims that hold alone.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -30,10 +32,10 @@ use crate::rigor::transition::{
 use crate::rigor::window::CumulativeIntegrals;
 
 use super::format::{
-    Bound, BoundsRecord, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim, Witness,
-    BOUND_NAMES, SCHEMA,
+    Bound, BoundsRecord, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim,
+    RequirementVerdict, SettleClaim, Witness, BOUND_NAMES, SCHEMA,
 };
-use super::statements;
+use super::{requirements, statements};
 
 /// The verdict on one claim.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,17 +55,71 @@ impl fmt::Display for ClaimResult {
     }
 }
 
+/// The verdict on one requirement of the network file's `[require]`, derived from the claims
+/// `check` accepted (whatever the certificate records).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RequirementResult {
+    /// The requirement in a few words, e.g. `rate ≥ 0.5` ([`requirements::label`]).
+    pub requirement: String,
+    /// The accepted claim that meets it (`rates.KEY`, `settle[i]`), when it is met.
+    pub by: Option<String>,
+    /// Why it is not met.
+    pub reason: Option<String>,
+}
+
+impl RequirementResult {
+    pub fn met(&self) -> bool {
+        self.by.is_some()
+    }
+
+    fn of(v: &RequirementVerdict) -> Self {
+        RequirementResult {
+            requirement: requirements::label(&v.require),
+            by: v.by.clone(),
+            reason: v.reason.clone(),
+        }
+    }
+}
+
+impl fmt::Display for RequirementResult {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.by, &self.reason) {
+            (Some(by), _) => write!(f, "met      require {}: by {by}", self.requirement),
+            (None, r) => write!(
+                f,
+                "UNMET    require {}: {}",
+                self.requirement,
+                r.as_deref().unwrap_or("not met")
+            ),
+        }
+    }
+}
+
 /// The checker's report on one certificate.
 #[derive(Clone, Debug)]
 pub struct CheckReport {
     pub certificate: PathBuf,
     pub results: Vec<ClaimResult>,
+    /// One verdict per requirement of the network file's `[require]` (empty when it has none,
+    /// or when the network could not be read from certified bytes). When the check stopped at
+    /// a refused input or assumption, no claim counts and every requirement is unmet.
+    pub requirements: Vec<RequirementResult>,
 }
 
 impl CheckReport {
-    /// True when every claim holds (exit code 0); otherwise the exit code is 1.
+    /// True when every claim holds; see [`CheckReport::passed`] for the exit code.
     pub fn all_hold(&self) -> bool {
         self.results.iter().all(|r| r.refusal.is_none())
+    }
+
+    /// True when every requirement is met (and trivially when there are none).
+    pub fn requirements_met(&self) -> bool {
+        self.requirements.iter().all(RequirementResult::met)
+    }
+
+    /// Every claim holds and every requirement is met: exit code 0; otherwise 1.
+    pub fn passed(&self) -> bool {
+        self.all_hold() && self.requirements_met()
     }
 }
 
@@ -90,6 +146,10 @@ impl From<InputError> for CheckError {
 
 struct Claims {
     results: Vec<ClaimResult>,
+    /// The rate claims that hold, by name (`rates.KEY`).
+    rates: Vec<String>,
+    /// The indices of the settle claims that hold.
+    settle: Vec<usize>,
 }
 
 impl Claims {
@@ -147,10 +207,20 @@ pub fn check_certificate_with(
     })?;
     let mut c = Claims {
         results: Vec::new(),
+        rates: Vec::new(),
+        settle: Vec::new(),
     };
-    let report = |c: Claims| CheckReport {
+    let report = |c: Claims, requirements: Vec<RequirementResult>| CheckReport {
         certificate: path.to_path_buf(),
         results: c.results,
+        requirements,
+    };
+    // Where the check stops early, no claim counts for a requirement.
+    let unevaluated = |net: &Network| -> Vec<RequirementResult> {
+        requirements::verdicts(&net.require, net.signals.periodic, &[], &[])
+            .iter()
+            .map(RequirementResult::of)
+            .collect()
     };
     if cert.schema != SCHEMA {
         return Err(InputError::field(
@@ -196,7 +266,7 @@ pub fn check_certificate_with(
         return Err(InputError::field(path, "inputs", None, "no input with role `network`").into());
     };
     if !inputs_ok {
-        return Ok(report(c));
+        return Ok(report(c, Vec::new()));
     }
     // The model is parsed only from certified bytes: each file load_network reads (the
     // network file, then the signals file it names) is admitted, read and hashed here first.
@@ -230,7 +300,7 @@ pub fn check_certificate_with(
         Ok(net) => net,
         Err(_) if uncertified => {
             c.push(PARSED_CLAIM.to_string(), Some(PARSED_REFUSAL.to_string()));
-            return Ok(report(c));
+            return Ok(report(c, Vec::new()));
         }
         Err(e) => return Err(e.into()),
     };
@@ -259,7 +329,7 @@ pub fn check_certificate_with(
         })
     };
     if !c.push(PARSED_CLAIM.to_string(), refusal) {
-        return Ok(report(c));
+        return Ok(report(c, unevaluated(&net)));
     }
     let a = &cert.assumptions;
 
@@ -306,7 +376,7 @@ pub fn check_certificate_with(
         }),
     );
     if !assumptions_ok {
-        return Ok(report(c));
+        return Ok(report(c, unevaluated(&net)));
     }
     let (tree, gain, window) = (
         tree.expect("checked"),
@@ -449,12 +519,95 @@ pub fn check_certificate_with(
         }
     }
     for (i, claim) in cert.settle.iter().enumerate() {
-        c.push(
+        // Keep `c.settle` the indices of the settle claims that hold: requirements count them.
+        if c.push(
             format!("settle[{i}]: ε = {}", claim.eps),
             Some("settle claims are not checked by this version".to_string()),
+        ) {
+            c.settle.push(i);
+        }
+    }
+
+    // Requirements: the network file's, with the verdicts the accepted claims give.
+    let rates: Vec<(String, &RateClaim)> = requirements::rate_claims(&cert.rates)
+        .into_iter()
+        .filter(|(name, _)| c.rates.contains(name))
+        .collect();
+    let settle: Vec<(usize, &SettleClaim)> =
+        c.settle.iter().map(|&i| (i, &cert.settle[i])).collect();
+    let derived = requirements::verdicts(&net.require, periodic, &rates, &settle);
+    if !derived.is_empty() || !cert.requirements.is_empty() {
+        c.push(
+            format!(
+                "requirements: the network file's [require] ({}), with the verdicts the \
+                 accepted claims give",
+                derived.len()
+            ),
+            verdicts_refusal(&cert.requirements, &derived, &rates, &settle),
         );
     }
-    Ok(report(c))
+    let derived = derived.iter().map(RequirementResult::of).collect();
+    Ok(report(c, derived))
+}
+
+/// Refuses recorded requirement verdicts that are not the network file's requirements with
+/// the verdicts the accepted claims give: the same requirements in the same order, each with
+/// its statement; `met` as derived; a met one names in `by` an accepted claim that meets it
+/// (not necessarily the one `derived` names: weakening another claim must not refuse it) and
+/// has no `reason`; an unmet one has no `by` and the derived `reason`.
+fn verdicts_refusal(
+    recorded: &[RequirementVerdict],
+    derived: &[RequirementVerdict],
+    rates: &[(String, &RateClaim)],
+    settle: &[(usize, &SettleClaim)],
+) -> Option<String> {
+    if recorded.len() != derived.len() {
+        return Some(format!(
+            "the certificate records {} requirements, the network file's [require] has {}",
+            recorded.len(),
+            derived.len()
+        ));
+    }
+    for (i, (r, d)) in recorded.iter().zip(derived).enumerate() {
+        let at = format!("requirements[{i}]");
+        if r.require != d.require {
+            return Some(format!(
+                "{at}.require is not the network file's requirement {}",
+                requirements::label(&d.require)
+            ));
+        }
+        if let Some(w) = words_refusal(&r.statement, &d.statement) {
+            return Some(format!("{at}.statement: {w}"));
+        }
+        if r.met != d.met {
+            return Some(format!(
+                "{at}.met is {}, but the accepted claims give {}",
+                r.met, d.met
+            ));
+        }
+        if r.met {
+            match (&r.by, &r.reason) {
+                (_, Some(_)) => return Some(format!("{at} is met but gives a reason")),
+                (None, _) => return Some(format!("{at} is met but names no claim in `by`")),
+                (Some(by), None) if !requirements::met_by(&r.require, by, rates, settle) => {
+                    return Some(format!(
+                        "{at}.by: `{}` is not an accepted claim that meets it",
+                        model::excerpt(by)
+                    ))
+                }
+                _ => {}
+            }
+        } else {
+            if r.by.is_some() {
+                return Some(format!("{at} is not met but names a claim in `by`"));
+            }
+            let (given, proved) = (r.reason.as_deref(), d.reason.as_deref().unwrap_or(""));
+            if let Some(w) = words_refusal(given.unwrap_or(""), proved) {
+                return Some(format!("{at}.reason: {w}"));
+            }
+        }
+    }
+    None
 }
 
 /// The largest magnitude of a time, window or gain in a certificate: ten times that of the
@@ -873,17 +1026,22 @@ fn paper_best_refusal(
 /// One line per rate claim. The claim is its numbers and its words: a statement other than
 /// the one `statements` builds for the proved data is refused, whatever the numbers (a failed
 /// proof is the reason reported when both fail).
+///
+/// Returns whether the claim holds; the names of those that hold are kept in `c.rates`.
 fn push_rate(c: &mut Claims, name: &str, claim: &RateClaim, words: &str, refusal: Option<String>) {
     let refusal = refusal.or_else(|| {
         words_refusal(&claim.statement, words).map(|r| format!("{name}.statement: {r}"))
     });
-    c.push(
+    let holds = c.push(
         format!(
             "{name} ∈ [{}, {}], constant ≤ {}",
             claim.lower, claim.upper, claim.constant.upper
         ),
         refusal,
     );
+    if holds {
+        c.rates.push(name.to_string());
+    }
 }
 
 /// A text the checker vouches for must be exactly the one it rebuilds.

@@ -307,6 +307,54 @@ pub struct SettleWitness {
     pub below: Option<(usize, usize)>,
 }
 
+/// A number of a requirement: the decimal as written in the network file's `[require]`, and
+/// its exact value: `lower ≤ value ≤ upper` (`lower = upper` when the decimal is a binary64
+/// value, else the two binary64 neighbours of the decimal).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequiredValue {
+    pub written: String,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// `[require] settle` item: `‖δ(t)‖₂ ≤ ε·‖δ(s)‖₂` whenever `t − s ≥ within`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequiredSettle {
+    pub eps: RequiredValue,
+    pub within: RequiredValue,
+}
+
+/// What a requirement asks for, by kind (one key naming it, like a witness).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Required {
+    /// `[require] rate`: some claim of `rates` has `lower ≥` this value.
+    Rate(RequiredValue),
+    /// An item of `[require] settle`: some `settle[i]` has `eps ≤ eps` and
+    /// `time.upper ≤ within`.
+    Settle(RequiredSettle),
+}
+
+/// `requirements[i]`: the verdict on one requirement of the network file's `[require]` (the
+/// rate first, then each settle item in order). Exactly one of `by` (when `met`) and `reason`
+/// (when not) is present.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RequirementVerdict {
+    pub require: Required,
+    /// The requirement in words (`statements::requirement`).
+    pub statement: String,
+    pub met: bool,
+    /// The claim that meets it: `rates.KEY` or `settle[i]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<String>,
+    /// Why no claim meets it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
 /// Which bounds the producer was asked for (`--bounds`), and which of them it could not
 /// prove. Names are [`BOUND_NAMES`]; both lists in that order, without repeats. The claims
 /// present (`pe`, each key of `rates`, `limit.floquet` under `periodic`) must be exactly
@@ -349,6 +397,9 @@ pub struct Certificate {
     /// Settling times, one per `ε` asked for (`certify --eps`), in that order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub settle: Vec<SettleClaim>,
+    /// The verdicts on the network file's `[require]` (absent when it has none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub requirements: Vec<RequirementVerdict>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimizer: Option<OptimizerReport>,
     /// Plain-language remarks (e.g. why no rate is claimed). Not claims.

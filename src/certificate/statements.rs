@@ -98,3 +98,28 @@ pub fn silent_note(start: f64, silent_edges: &[&str]) -> String {
 /// The label of `limit.floquet`: an estimate, never a bound.
 pub const FLOQUET_NOTE: &str = "floating-point estimate, not a bound: −ln ρ(M_τ restricted to \
                                 1⊥)/τ; no valid uniform rate exceeds the true value";
+
+/// `requirements[i].statement` of `[require] rate = R` (`rate` as written): what a verdict
+/// `met` asserts. Every claim of `rates` counts: those on `‖x_T‖₂` bound `‖δ‖₂` at the same
+/// rate, since `√λ_min(Λ)·‖δ‖₂ ≤ ‖x_T‖₂ ≤ √λ_max(Λ)·‖δ‖₂` (`x_T = D_Tᵀδ`).
+pub fn required_rate(rate: &str, periodic: bool) -> String {
+    format!(
+        "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {} with a rate r ≥ {rate}, δ = x − mean(x)·1 \
+         the disagreement: some claim of rates has lower ≥ {rate} (a claim on ‖x_T‖₂, x_T = \
+         D_Tᵀδ, bounds ‖δ‖₂ at the same rate with C·√(λ_max(Λ)/λ_min(Λ)))",
+        times(periodic)
+    )
+}
+
+/// `requirements[i].statement` of `[require] settle = [{ eps = ε, within = W }]` (as written).
+pub fn required_settle(eps: &str, within: &str, periodic: bool) -> String {
+    let times = if periodic {
+        "all real s ≤ t"
+    } else {
+        "all t_0 ≤ s ≤ t ≤ t_N"
+    };
+    format!(
+        "‖δ(t)‖₂ ≤ {eps}·‖δ(s)‖₂ whenever t − s ≥ {within}, for {times}, δ = x − mean(x)·1 the \
+         disagreement: some settle claim has eps ≤ {eps} and time.upper ≤ {within}"
+    )
+}

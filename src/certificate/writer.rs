@@ -17,7 +17,7 @@ use super::format::{
     PeClaims, RateClaim, RateClaims, SolverRunRecord, SolverSettingsRecord, Witness,
     WitnessedBound, SCHEMA,
 };
-use super::statements;
+use super::{requirements, statements};
 
 /// What a certificate states for the analysis of `net`, to be written at `out`: the claims
 /// of the bounds asked for (`bounds`), and the list of them (`bounds.asked`, with those
@@ -216,7 +216,7 @@ pub fn build_certificate(
         .filter(|&b| b != BoundName::Pe && !rates.has(b.key()))
         .map(|b| b.key().to_string())
         .collect();
-    Certificate {
+    let mut cert = Certificate {
         schema: SCHEMA.to_string(),
         tool: format!("pecert {}", env!("CARGO_PKG_VERSION")),
         name: net.name.clone(),
@@ -242,9 +242,20 @@ pub fn build_certificate(
         rates,
         limit: Limits { floquet },
         settle: Vec::new(),
+        requirements: Vec::new(),
         optimizer,
         notes,
-    }
+    };
+    record_requirements(&mut cert, net);
+    cert
+}
+
+/// Records the verdict on each requirement of `net`'s `[require]` in `cert`, from every
+/// claim of `cert` (each is proved): call it again whenever claims are added.
+pub fn record_requirements(cert: &mut Certificate, net: &Network) {
+    let rates = requirements::rate_claims(&cert.rates);
+    let settle: Vec<_> = cert.settle.iter().enumerate().collect();
+    cert.requirements = requirements::verdicts(&net.require, net.signals.periodic, &rates, &settle);
 }
 
 /// A rate claim worth making: a positive proved rate and a finite constant (a rate that
