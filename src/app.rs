@@ -16,11 +16,13 @@ use crate::model::network::{
     check_gain, check_window, parse_override, parse_tree_names, COMMAND_LINE,
 };
 use crate::model::{
-    load_network_limited, InputError, InputPolicy, Network, WorkLimits, DEFAULT_MAX_INPUT_BYTES,
+    load_network_limited, Decimal, InputError, InputPolicy, Network, WorkLimits,
+    DEFAULT_MAX_INPUT_BYTES,
 };
 use crate::optimize::lyapunov::{lyapunov_sdp, LyapunovResult};
 use crate::optimize::mu1::{mu1_program, Mu1Result};
 use crate::optimize::SolverSettings;
+pub use crate::report::check::CheckFormat;
 use crate::rigor::pe::WindowProblem;
 use crate::rigor::transition::{factor_bound, on_disagreement, Grid, HeldFactors};
 use crate::rigor::window::CumulativeIntegrals;
@@ -29,7 +31,8 @@ use crate::rigor::window::CumulativeIntegrals;
 pub mod exit {
     /// Everything asked for was done; every checked claim holds.
     pub const OK: i32 = 0;
-    /// A claim was refused or an input changed since the certificate was written.
+    /// A claim was refused, a requirement of the network file's `[require]` is not met, or
+    /// an input changed since the certificate was written.
     pub const REFUSED: i32 = 1;
     /// Bad input: a file cannot be read or parsed, or an argument is invalid.
     pub const BAD_INPUT: i32 = 2;
@@ -53,6 +56,47 @@ pub struct CertifyArgs {
     pub max_input_bytes: Option<u64>,
     /// Work beyond these limits is refused before it starts (`--limit NAME=VALUE`).
     pub limits: WorkLimits,
+    /// The `ε` of the settle claims (`--eps`, each `0 < ε < 1`; the CLI's default is
+    /// [`DEFAULT_EPS`]). The claims are computed for [`settle_eps`]: these and the network
+    /// file's required ones.
+    pub eps: Vec<Decimal>,
+}
+
+/// The `--eps` list of `pecert certify` when none is given.
+pub const DEFAULT_EPS: &str = "1e-3,1e-6";
+
+/// Parses one item of `--eps`: a decimal, entered exactly, with `0 < ε < 1` provably. The
+/// error says what is wrong; clap names the flag and the item.
+pub fn parse_eps(text: &str) -> Result<Decimal, String> {
+    let t = text.trim();
+    if t.is_empty() {
+        return Err("an empty item (give decimals separated by commas, e.g. 1e-3,1e-6)".into());
+    }
+    let d = parse_override(t, "--eps").map_err(|e| e.message)?;
+    if d.enclosure.inf() > 0.0 && d.enclosure.sup() < 1.0 {
+        Ok(d)
+    } else {
+        Err(format!(
+            "ε must be > 0 and < 1 (the factor by which the disagreement must shrink), found \
+             {}",
+            crate::model::excerpt(t)
+        ))
+    }
+}
+
+/// The `ε` the settle claims are computed for: the `--eps` list in order, then each `ε` of
+/// the network file's `[require] settle` that is not already in it, so that every settle
+/// requirement has its own claim. Two decimals are the same `ε` when they write the same
+/// binary64 into the claim (the largest binary64 `≤ ε`, the lower end of its enclosure).
+pub fn settle_eps(eps: &[Decimal], net: &Network) -> Vec<Decimal> {
+    let mut out: Vec<Decimal> = Vec::new();
+    let required = net.require.settle.iter().map(|s| s.eps.value);
+    for e in eps.iter().copied().chain(required) {
+        if !out.iter().any(|o| o.enclosure.inf() == e.enclosure.inf()) {
+            out.push(e);
+        }
+    }
+    out
 }
 
 /// What `--optimize` found (the solver proposes; only proved numbers become claims).
@@ -81,6 +125,16 @@ pub struct Certified {
     pub certificate: Certificate,
     pub tree_source: &'static str,
     pub window_source: &'static str,
+    /// The `ε` the settle claims are for ([`settle_eps`]: `--eps`, then the required ones).
+    pub settle_eps: Vec<Decimal>,
+}
+
+impl Certified {
+    /// True when every requirement of the network file's `[require]` is met (`certify`
+    /// exits 1 otherwise, after writing the certificate).
+    pub fn requirements_met(&self) -> bool {
+        self.certificate.requirements.iter().all(|v| v.met)
+    }
 }
 
 /// Loads the network, applies overrides, analyses, and builds the certificate.
@@ -205,6 +259,7 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         )
     });
     keep_asked_transitions(&mut transitions, &bounds);
+    let settle_eps = settle_eps(&args.eps, &net);
     let certificate = build_certificate(
         &net,
         &bounds,
@@ -224,6 +279,7 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         certificate,
         tree_source,
         window_source,
+        settle_eps,
     })
 }
 
@@ -469,9 +525,14 @@ fn rate_key(a: &PaperAnalysis) -> f64 {
     a.rate.as_ref().map_or(f64::NEG_INFINITY, |r| r.rate.inf())
 }
 
-/// Human-readable report of a certification.
+/// Human-readable report of a certification: what was proved, then the verdict on each
+/// requirement (when the network file has any).
 pub fn certify_report(c: &Certified) -> String {
-    crate::report::text::certify_text(c)
+    let mut text = crate::report::text::certify_text(c);
+    text.push_str(&crate::report::text::requirements_text(
+        &c.certificate.requirements,
+    ));
+    text
 }
 
 /// The size cap on each input file: `flag` (`--max-input-bytes`), else the default.
@@ -481,39 +542,29 @@ fn max_bytes(flag: Option<u64>) -> u64 {
 
 /// Runs `check` on each certificate under `policy` (the CLI confines the inputs a certificate
 /// names to the working directory's tree and `--allow-inputs`) and within `limits` (work
-/// beyond them is refused before it starts, exit 2); returns the text and the exit code.
+/// beyond them is refused before it starts, exit 2); returns the text report and the exit
+/// code (see [`check_as`]).
 pub fn check(paths: &[PathBuf], policy: &InputPolicy, limits: &WorkLimits) -> (String, i32) {
-    let mut out = String::new();
-    let mut code = exit::OK;
-    for p in paths {
-        match check_certificate_with(p, policy, limits) {
-            Ok(report) => {
-                out.push_str(&format!("{}\n", p.display()));
-                for r in &report.results {
-                    out.push_str(&format!("  {r}\n"));
-                }
-                let refused = report
-                    .results
-                    .iter()
-                    .filter(|r| r.refusal.is_some())
-                    .count();
-                out.push_str(&format!(
-                    "  {}: {} claims, {} refused\n",
-                    if refused == 0 { "ok" } else { "FAILED" },
-                    report.results.len(),
-                    refused
-                ));
-                if refused > 0 && code == exit::OK {
-                    code = exit::REFUSED;
-                }
-            }
-            Err(e) => {
-                out.push_str(&format!("{}\n  error: {e}\n", p.display()));
-                code = exit::BAD_INPUT;
-            }
-        }
-    }
-    (out, code)
+    check_as(paths, policy, limits, CheckFormat::Text)
+}
+
+/// [`check`] with the report in `format` (`--format text|json|junit`). The exit code is the
+/// worst over the certificates: 2 if one cannot be checked, else 1 if a claim is refused or a
+/// requirement of its network file is not met, else 0.
+pub fn check_as(
+    paths: &[PathBuf],
+    policy: &InputPolicy,
+    limits: &WorkLimits,
+    format: CheckFormat,
+) -> (String, i32) {
+    let outcomes: Vec<_> = paths
+        .iter()
+        .map(|p| (p.clone(), check_certificate_with(p, policy, limits)))
+        .collect();
+    (
+        crate::report::check::render(&outcomes, format),
+        crate::report::check::exit_code(&outcomes),
+    )
 }
 
 /// Options of `pecert simulate`.

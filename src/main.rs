@@ -1,13 +1,14 @@
-//! `pecert`: a thin command line over the library. Exit codes: 0 ok, 1 a claim refused or an
-//! input changed, 2 bad input.
+//! `pecert`: a thin command line over the library. Exit codes: 0 ok, 1 a claim refused, a
+//! requirement not met or an input changed, 2 bad input.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use pecert::app::{self, exit, CertifyArgs};
+use pecert::app::{self, exit, CertifyArgs, CheckFormat};
 use pecert::bounds::selection::BoundName;
+use pecert::model::Decimal;
 use pecert::report::progress::{enabled, Spinner};
 
 #[derive(Parser)]
@@ -15,8 +16,10 @@ use pecert::report::progress::{enabled, Spinner};
     name = "pecert",
     version,
     about = "Certified consensus convergence rates for time-varying networks",
-    after_help = "Exit codes:\n  0  done; every claim checked holds\n  1  a claim was refused, or \
-                  an input changed since its certificate was written (simulate: an envelope was \
+    after_help = "Exit codes:\n  0  done; every claim checked holds and every requirement is met\n  \
+                  1  a claim was refused, a requirement of the network file's [require] is not \
+                  met (certify still writes the certificate, with the verdicts), or an input \
+                  changed since its certificate was written (simulate: an envelope was \
                   crossed)\n  2  bad input: a file cannot be read or parsed, or an argument is \
                   invalid"
 )]
@@ -63,8 +66,20 @@ enum Command {
         /// Largest input file read, in bytes (each of network.toml, the signals CSV).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
         max_input_bytes: Option<u64>,
+        /// The ε of the settling-time claims, comma-separated decimals, each 0 < ε < 1 (the
+        /// ε of [require] settle are added).
+        #[arg(
+            long,
+            value_name = "LIST",
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            default_value = app::DEFAULT_EPS,
+            value_parser = app::parse_eps
+        )]
+        eps: Vec<Decimal>,
     },
-    /// Re-prove every claim of the certificates from their inputs.
+    /// Re-prove every claim of the certificates from their inputs, and judge the requirements
+    /// of their network files.
     Check {
         /// Certificate files.
         #[arg(required = true)]
@@ -80,6 +95,10 @@ enum Command {
         /// the limits and their defaults are listed in the README).
         #[arg(long = "limit", value_name = "NAME=VALUE")]
         limit: Vec<String>,
+        /// The report: text (a line per claim and per requirement), json (one object with a
+        /// `version`), or junit (JUnit XML: a test case per claim and per requirement).
+        #[arg(long, value_enum, default_value_t = CheckFormat::Text)]
+        format: CheckFormat,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
     Simulate {
@@ -188,6 +207,7 @@ fn main() -> ExitCode {
             limit,
             quiet,
             max_input_bytes,
+            eps,
         } => {
             let limits = match limits_or_exit(&limit) {
                 Ok(l) => l,
@@ -203,6 +223,7 @@ fn main() -> ExitCode {
                 bounds,
                 max_input_bytes,
                 limits,
+                eps,
             };
             // Shown only on a terminal and only once the work takes a noticeable time.
             let mut spinner = Spinner::new("certifying", enabled(quiet));
@@ -211,11 +232,24 @@ fn main() -> ExitCode {
             match result {
                 Ok(c) => {
                     print!("{}", app::certify_report(&c));
+                    // An unmet requirement is exit 1, once the certificate (recording the
+                    // verdicts) is written.
+                    let done = if c.requirements_met() {
+                        exit::OK
+                    } else {
+                        let v = &c.certificate.requirements;
+                        let unmet = v.iter().filter(|v| !v.met).count();
+                        eprintln!(
+                            "pecert: requirements of the network file not met: {unmet} of {}",
+                            v.len()
+                        );
+                        exit::REFUSED
+                    };
                     match &out {
                         Some(path) => match app::write_certificate(path, &c) {
                             Ok(()) => {
                                 println!("certificate written to {}", path.display());
-                                exit::OK
+                                done
                             }
                             Err(e) => {
                                 eprintln!("pecert: {e}");
@@ -224,7 +258,7 @@ fn main() -> ExitCode {
                         },
                         None => {
                             println!("(no --out FILE: certificate not written)");
-                            exit::OK
+                            done
                         }
                     }
                 }
@@ -239,6 +273,7 @@ fn main() -> ExitCode {
             allow_inputs,
             max_input_bytes,
             limit,
+            format,
         } => {
             let limits = match limits_or_exit(&limit) {
                 Ok(l) => l,
@@ -251,7 +286,7 @@ fn main() -> ExitCode {
                             .unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
                         confinement: Some(confinement),
                     };
-                    let (text, code) = app::check(&certificates, &policy, &limits);
+                    let (text, code) = app::check_as(&certificates, &policy, &limits, format);
                     print!("{text}");
                     code
                 }

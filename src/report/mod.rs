@@ -1,5 +1,6 @@
 //! What a person reads: text tables now; plots and simulation traces later.
 
+pub mod check;
 pub mod compare;
 pub mod plot;
 pub mod progress;

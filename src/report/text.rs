@@ -6,6 +6,8 @@ use inari::Interval;
 
 use crate::app::Certified;
 use crate::bounds::selection::BoundName;
+use crate::certificate::format::RequirementVerdict;
+use crate::certificate::requirements;
 
 /// `[lo, hi]` with 10 significant digits, rounded outward so the printed interval still
 /// encloses the proved one.
@@ -310,6 +312,35 @@ pub fn certify_text(c: &Certified) -> String {
                 ", smallest feasible ρ ≈ {r:.6e}"
             ))
         );
+    }
+    o
+}
+
+/// The verdicts on the network file's `[require]`, as `certify` prints them after the report
+/// (empty when there are none): one line each, `met` with the claim that meets it, `UNMET`
+/// with the reason.
+pub fn requirements_text(verdicts: &[RequirementVerdict]) -> String {
+    if verdicts.is_empty() {
+        return String::new();
+    }
+    let unmet = verdicts.iter().filter(|v| !v.met).count();
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "\nrequirements ([require] of the network file): {} of {} met",
+        verdicts.len() - unmet,
+        verdicts.len()
+    );
+    for v in verdicts {
+        let label = requirements::label(&v.require);
+        let _ = match (&v.by, &v.reason) {
+            (Some(by), _) if v.met => writeln!(o, "  met      {label}: by {by}"),
+            (_, reason) => writeln!(
+                o,
+                "  UNMET    {label}: {}",
+                reason.as_deref().unwrap_or("not met")
+            ),
+        };
     }
     o
 }
