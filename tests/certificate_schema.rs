@@ -50,6 +50,11 @@ fn checked_in() -> Vec<PathBuf> {
 
 /// Runs `pecert certify NET --out OUT [extra…]` and returns the certificate written.
 fn certify(net: &Path, out: &Path, extra: &[&str]) -> Value {
+    certify_exit(net, out, extra, 0)
+}
+
+/// [`certify`], expecting the exit code `code` (1: a requirement is not met).
+fn certify_exit(net: &Path, out: &Path, extra: &[&str], code: i32) -> Value {
     let o = Command::new(env!("CARGO_BIN_EXE_pecert"))
         .arg("certify")
         .arg(net)
@@ -60,11 +65,30 @@ fn certify(net: &Path, out: &Path, extra: &[&str]) -> Value {
         .unwrap();
     assert_eq!(
         o.status.code(),
-        Some(0),
+        Some(code),
         "certify failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
     read(out)
+}
+
+/// The switching fixture with a `[require]` section (a met rate, an unmet settle requirement:
+/// no settle claim is computed yet) copied into `dir`, certified to `dir/required.json`.
+fn with_requirements(dir: &Path) -> Value {
+    let fx = dir.join("required");
+    std::fs::create_dir_all(&fx).unwrap();
+    let src = repo().join("fixtures/switching");
+    std::fs::copy(src.join("weights.csv"), fx.join("weights.csv")).unwrap();
+    let toml = std::fs::read_to_string(src.join("network.toml")).unwrap()
+        + "\n[require]\nrate = 0.3\nsettle = [{ eps = 1e-3, within = 30 }]\n";
+    std::fs::write(fx.join("network.toml"), toml).unwrap();
+    let cert = certify_exit(&fx.join("network.toml"), &dir.join("required.json"), &[], 1);
+    let r = &cert["requirements"];
+    assert_eq!(
+        (r[0]["met"].clone(), r[1]["met"].clone()),
+        (json!(true), json!(false))
+    );
+    cert
 }
 
 fn scratch(tag: &str) -> PathBuf {
@@ -132,6 +156,11 @@ fn fresh_certificates_are_valid() {
     assert_eq!(fin["assumptions"]["periodic"], json!(false));
     let e = errors(&v, &fin);
     assert!(e.is_empty(), "finite-horizon certificate: {e:#?}");
+
+    // Requirements, met and unmet: `requirements` with `by` and with `reason`.
+    let req = with_requirements(&dir);
+    let e = errors(&v, &req);
+    assert!(e.is_empty(), "certificate with requirements: {e:#?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -202,6 +231,24 @@ fn broken_certificates_are_rejected() {
         (
             "unknown key in bounds",
             Box::new(|c| c["bounds"] = json!({"asked": ["pe"], "skipped": []})),
+        ),
+        (
+            "a requirement of an unknown kind",
+            Box::new(|c| {
+                c["requirements"] = json!([{
+                    "require": {"speed": {"written": "1", "lower": 1.0, "upper": 1.0}},
+                    "statement": "", "met": false, "reason": ""
+                }])
+            }),
+        ),
+        (
+            "a requirement without met",
+            Box::new(|c| {
+                c["requirements"] = json!([{
+                    "require": {"rate": {"written": "1", "lower": 1.0, "upper": 1.0}},
+                    "statement": "", "reason": ""
+                }])
+            }),
         ),
         (
             "another schema version",
@@ -318,6 +365,7 @@ fn schema_and_serde_agree_on_every_one_step_mutation() {
     let optimized = certify(&net, &dir.join("optimized.json"), &["--optimize"]);
     let mut certs: Vec<Value> = checked_in().iter().map(|f| read(f)).collect();
     certs.push(optimized);
+    certs.push(with_requirements(&dir));
     let mut tried = 0;
     let mut rejected = 0;
     for cert in &certs {
