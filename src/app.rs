@@ -58,7 +58,8 @@ pub struct CertifyArgs {
     /// Work beyond these limits is refused before it starts (`--limit NAME=VALUE`).
     pub limits: WorkLimits,
     /// The `ε` of the settle claims (`--eps`, each `0 < ε < 1`; the CLI's default is
-    /// [`DEFAULT_EPS`]). The claims are computed for [`settle_eps`]: these and the network
+    /// [`DEFAULT_EPS`], also taken when the list is empty). The claims are computed for
+    /// [`settle_eps`]: these and the network
     /// file's required ones.
     pub eps: Vec<Decimal>,
 }
@@ -219,7 +220,18 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     // transitions (each is deterministic on its own: the certificate does not depend on the
     // threads).
     let want_best = bounds.contains(BoundName::PaperBest);
-    let settle_eps = settle_eps(&args.eps, &net);
+    // No --eps list (a library caller's default arguments): the CLI's default.
+    let default_eps: Vec<Decimal>;
+    let eps_asked = if args.eps.is_empty() {
+        default_eps = DEFAULT_EPS
+            .split(',')
+            .map(|e| parse_eps(e).expect("the default ε parse"))
+            .collect();
+        &default_eps
+    } else {
+        &args.eps
+    };
+    let settle_eps = settle_eps(eps_asked, &net);
     let (main, best) = rayon::join(
         || -> Result<_, InputError> {
             let (analysis, window_source) = match window {
@@ -320,13 +332,13 @@ fn settle_claims(
 ) -> Vec<(f64, Result<SettleTime, String>)> {
     let n = net.graph.n() as f64;
     let work = limits.settle_work as f64;
-    // Each search needs at least three n×n products per grid cell.
-    let least = 3.0 * cum.segments() as f64 * n.powi(3);
+    // Each search needs at least three steps per grid cell (n³ + 2000 work each).
+    let least = 3.0 * cum.segments() as f64 * (n.powi(3) + 2000.0);
     let reason = if factors.get().is_none() {
         Some("the held factors of the segments do not fit in memory".to_string())
     } else if least > work {
         Some(format!(
-            "a settling-time search needs at least {} n³-steps here, above the limit \
+            "a settling-time search needs at least {} units of work here, above the limit \
              settle_work = {} (raise it with --limit settle_work=N)",
             num_text(least),
             limits.settle_work
@@ -864,6 +876,11 @@ pub fn compare(args: &CompareArgs) -> Result<Compared, InputError> {
             bounds: args.bounds.clone(),
             max_input_bytes: args.max_input_bytes,
             limits: args.limits.clone(),
+            // The settling-time column: the first default ε only (one search per gain).
+            eps: vec![
+                parse_eps(DEFAULT_EPS.split(',').next().expect("a default ε"))
+                    .expect("the default ε parses"),
+            ],
             ..Default::default()
         })?;
         runs.push((text.clone(), c));

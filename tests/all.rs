@@ -30,6 +30,7 @@ mod prop_inputs;
 mod prop_mutation;
 mod readme;
 mod requirements;
+mod settle;
 mod simulate;
 mod snapshots_certify;
 mod snapshots_compare;

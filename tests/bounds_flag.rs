@@ -14,8 +14,8 @@ use serde_json::{json, Value};
 use pecert::certificate::format::BOUND_NAMES;
 
 const FIXTURE: &str = "fixtures/paper-4-agents";
-/// Every bound name: `pe`, then the keys of `rates`.
-const ALL: [&str; 7] = BOUND_NAMES;
+/// Every bound name: `pe`, then the keys of `rates`, then `settle`.
+const ALL: [&str; 8] = BOUND_NAMES;
 fn rates() -> &'static [&'static str] {
     &BOUND_NAMES[1..]
 }
@@ -89,12 +89,22 @@ fn asked(cert: &Value) -> Vec<String> {
         .collect()
 }
 
+/// The claims present by bound name (`settle` is a top-level key, the others keys of
+/// `rates`).
 fn claimed(cert: &Value) -> Vec<&str> {
     rates()
         .iter()
         .copied()
-        .filter(|k| cert["rates"].get(*k).is_some())
+        .filter(|k| claim(cert, k).is_some())
         .collect()
+}
+
+fn claim<'v>(cert: &'v Value, key: &str) -> Option<&'v Value> {
+    if key == "settle" {
+        cert.get("settle")
+    } else {
+        cert["rates"].get(key)
+    }
 }
 
 /// The report's rate table rows (first word of each line after the `rate` heading).
@@ -136,14 +146,15 @@ fn each_bound_alone_claims_what_the_full_run_claims() {
         assert_eq!(cert["pe"], full["pe"], "{name}");
         assert_eq!(cert["lambda"], full["lambda"], "{name}");
         for k in &rates {
-            assert_eq!(cert["rates"][k], full["rates"][k], "{name}: rates.{k}");
+            assert_eq!(claim(&cert, k), claim(&full, k), "{name}: {k}");
         }
         // The Floquet estimate belongs to `periodic`.
         assert_eq!(cert.get("limit").is_some(), name == "periodic", "{name}");
         assert_eq!(
             report_rows(&report).contains(&name.to_string()),
-            name != "pe"
+            name != "pe" && name != "settle"
         );
+        assert_eq!(report.contains("settle ε"), name == "settle", "{name}");
         let others: Vec<String> = report_rows(&report)
             .into_iter()
             .filter(|r| r != name && r != "floquet")

@@ -73,14 +73,15 @@ fn certify_exit(net: &Path, out: &Path, extra: &[&str], code: i32) -> Value {
 }
 
 /// The switching fixture with a `[require]` section (a met rate, an unmet settle requirement:
-/// no settle claim is computed yet) copied into `dir`, certified to `dir/required.json`.
+/// its T*(1e-3) is about 19 s, more than the 5 s required) copied into `dir`, certified to
+/// `dir/required.json`.
 fn with_requirements(dir: &Path) -> Value {
     let fx = dir.join("required");
     std::fs::create_dir_all(&fx).unwrap();
     let src = repo().join("fixtures/switching");
     std::fs::copy(src.join("weights.csv"), fx.join("weights.csv")).unwrap();
     let toml = std::fs::read_to_string(src.join("network.toml")).unwrap()
-        + "\n[require]\nrate = 0.3\nsettle = [{ eps = 1e-3, within = 30 }]\n";
+        + "\n[require]\nrate = 0.3\nsettle = [{ eps = 1e-3, within = 5 }]\n";
     std::fs::write(fx.join("network.toml"), toml).unwrap();
     let cert = certify_exit(&fx.join("network.toml"), &dir.join("required.json"), &[], 1);
     let r = &cert["requirements"];

@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 use pecert::report::check::xml_escape;
 
 /// Two agents, one edge of weight 1, gain 1, with a met rate requirement (the exact rate is 2)
-/// and a settle requirement no claim meets yet.
+/// and a settle requirement no claim can meet (δ decays at rate 2: T*(1e-3) = ln(1000)/2 ≈ 3.45 > 1).
 const NET: &str = "name = \"two\"\ngain = 1\nnodes = [\"a\", \"b\"]\nedges = [[\"a\", \"b\"]]\n\n\
                    [signals]\nfile = \"w.csv\"\nend = 1\nperiodic = true\n\n[require]\nrate = 1.9\n";
 const CSV: &str = "t,e1\n0,1\n0.5,1\n";
@@ -84,7 +84,7 @@ fn text_lines(text: &str, cert: &str) -> Vec<(bool, String)> {
 
 #[test]
 fn the_json_report_has_a_version_and_the_text_report_s_verdicts() {
-    let dir = scene("json", "settle = [{ eps = 1e-3, within = 10.0 }]\n");
+    let dir = scene("json", "settle = [{ eps = 1e-3, within = 1.0 }]\n");
     let certs = ["good.json", "bad.json", "broken.json"];
     let (code, out) = run(&dir, &[&["check", "--format", "json"][..], &certs].concat());
     assert_eq!(code, 2, "the worst code wins: {out}");
@@ -125,7 +125,7 @@ fn the_json_report_has_a_version_and_the_text_report_s_verdicts() {
         }
         assert_eq!(lines, text_lines(&text, name), "{name}");
     }
-    // good: every claim holds; the settle requirement is not met.
+    // good: every claim holds; the settle requirement (within 1 s) is not met.
     assert_eq!(list[0]["status"], json!("failed"));
     assert!(list[0]["claims"]
         .as_array()

@@ -355,6 +355,7 @@ fn a_bound_not_proved_at_a_gain_breaks_its_line() {
         window: 1.0,
         rates: [paper, None, Some(0.1 * k), None, None, None],
         floquet: Some(k),
+        settle: None,
     };
     let c = Comparison {
         network: "gaps".into(),
@@ -370,6 +371,7 @@ fn a_bound_not_proved_at_a_gain_breaks_its_line() {
             row(2.0, None),
             row(8.0, Some(1e-4)),
         ],
+        settle: false,
     };
     let (_, _, series) = svg_parts(&comparison_svg(&c));
     let get = |id: &str| series.iter().find(|s| s.0 == id).unwrap().clone();

@@ -458,10 +458,11 @@ fn a_met_rate_requirement_passes_certify_and_check() {
 
 #[test]
 fn unmet_requirements_are_exit_1_and_still_written() {
-    // No valid rate exceeds 2, and no settle claim is computed yet.
+    // No valid rate exceeds 2, and δ decays at exactly rate 2, so T*(1e-3) = ln(1000)/2 ≈ 3.45
+    // is more than 3 s.
     let (cert, code, stdout) = certified(
         "unmet",
-        "[require]\nrate = 2.5\nsettle = [{ eps = 1e-3, within = 10.0 }]\n",
+        "[require]\nrate = 2.5\nsettle = [{ eps = 1e-3, within = 3.0 }]\n",
     );
     assert_eq!(code, 1, "{stdout}");
     assert!(stdout.contains("certificate written to c.json"), "{stdout}");
@@ -473,9 +474,20 @@ fn unmet_requirements_are_exit_1_and_still_written() {
     assert!(req
         .iter()
         .all(|r| r["met"] == json!(false) && r.get("by").is_none()));
-    assert_eq!(
-        req[1]["reason"],
-        json!("no settle claim for an ε ≤ 1e-3 is proved")
+    let reason = req[1]["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with(
+            "the shortest proved settling time for an ε ≤ 1e-3 is settle[0].time.upper = "
+        ) && reason.ends_with(", above 3.0"),
+        "{reason}"
+    );
+    // The settling time claimed encloses the exact ln(1000)/2 (and is within 2 % of it).
+    let t = &v["settle"][0]["time"];
+    let exact = 1000f64.ln() / 2.0;
+    let (lo, up) = (t["lower"].as_f64().unwrap(), t["upper"].as_f64().unwrap());
+    assert!(
+        lo <= exact && exact <= up && up <= 1.02 * exact,
+        "[{lo}, {up}] vs {exact}"
     );
     // check: every claim holds, the requirements are not met: exit 1.
     let report = check_certificate(&cert).unwrap();
@@ -483,16 +495,17 @@ fn unmet_requirements_are_exit_1_and_still_written() {
     assert!(!report.requirements_met() && !report.passed());
     let (code, out, _) = run(cert.parent().unwrap(), &["check", "c.json"]);
     assert_eq!(code, 1, "{out}");
-    assert!(out.contains("  UNMET    require settle to ε = 1e-3 within 10.0: no settle claim"));
+    assert!(out.contains("  UNMET    require settle to ε = 1e-3 within 3.0: the shortest proved"));
     assert!(out.contains("FAILED: "), "{out}");
     assert!(out.contains(" 0 refused; 2 requirements, 2 unmet"), "{out}");
 }
 
-/// Certifies with a met rate and an unmet settle requirement, edits the certificate, checks.
+/// Certifies with a met rate and an unmet settle requirement (within 3 s, T* ≈ 3.45 s), edits
+/// the certificate, checks.
 fn tampered(test: &str, edit: impl FnOnce(&mut Value)) -> CheckReport {
     let (cert, code, _) = certified(
         test,
-        "[require]\nrate = 1.9\nsettle = [{ eps = 1e-3, within = 10.0 }]\n",
+        "[require]\nrate = 1.9\nsettle = [{ eps = 1e-3, within = 3.0 }]\n",
     );
     assert_eq!(code, 1);
     let mut v = read_json(&cert);
@@ -530,7 +543,7 @@ fn requirements_other_than_the_network_file_s_are_refused() {
     });
     let why = requirements_refusal(&r).expect("refused");
     assert!(
-        why.contains("requirements[1].require is not the network file's requirement settle to ε = 1e-3 within 10.0"),
+        why.contains("requirements[1].require is not the network file's requirement settle to ε = 1e-3 within 3.0"),
         "{why}"
     );
     let r = tampered("within_value", |v| {

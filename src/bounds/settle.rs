@@ -42,7 +42,7 @@ pub struct SettleTime {
 /// The work a settling-time search may do.
 #[derive(Clone, Copy, Debug)]
 pub struct SettleBudget {
-    /// Most `n³ ×` grid steps (GEMMs) of one search and its proofs.
+    /// Most `(n³ + 2000) ×` grid steps of one search and its proofs.
     pub work: f64,
     /// Most `n × n` products kept by the sliding window.
     pub cap: usize,
@@ -81,7 +81,7 @@ pub fn settle_time(
     if !(eps > 0.0 && eps < 1.0) {
         return Err(format!("ε = {eps} is not in (0, 1)"));
     }
-    let n3 = (graph.n() as f64).powi(3);
+    let n3 = (graph.n() as f64).powi(3) + 2000.0;
     let steps = budget.work / n3;
     let coarse = SettleGrid::new(graph, cum, gain, 1, factors.get())?;
     let d = search(&coarse, eps, steps, budget.cap)?;
@@ -146,6 +146,25 @@ fn search(
             }
             sl.push();
             taken += 2.0; // the push, and its share of the front's rebuild
+                          // Every 64 steps: is the radius alone already above ε? It only grows with the
+                          // window, so no longer window could be proved to settle.
+            let phi = if (sl.hi() - sl.lo()) % 64 == 0 {
+                Some(sl.product())
+            } else {
+                None
+            };
+            if let Some(phi) =
+                phi.filter(|p| p.rel + p.abs * grid.n() as f64 > eps || !p.is_bounded())
+            {
+                return Err(format!(
+                    "the enclosure of the products is wider than ε after {} grid steps \
+                     (relative radius {:e}, absolute {:e}): the settling time cannot be \
+                     proved at this precision",
+                    sl.hi() - sl.lo(),
+                    phi.rel,
+                    phi.abs
+                ));
+            }
             if taken > steps {
                 return Err(format!(
                     "the settling time needs more than {steps:.0} grid steps (limit \
@@ -206,7 +225,11 @@ fn slack(phi: &crate::rigor::mr::NonNegMr) -> f64 {
 /// window, `P = I − 11ᵀ/n`; matrix–vector products only) already show a Rayleigh quotient
 /// above `target²`: the window surely (in floats) does not settle, and no `n³` work is spent
 /// on it. True otherwise (the caller then estimates the norm in full). `v` is the warm start.
-fn maybe_below(sl: &Sliding<'_, '_>, v: &mut nalgebra::DVector<f64>, target: f64) -> bool {
+fn maybe_below(
+    sl: &Sliding<'_, SettleGrid<'_>>,
+    v: &mut nalgebra::DVector<f64>,
+    target: f64,
+) -> bool {
     let centre = |x: &mut nalgebra::DVector<f64>| {
         let mean = x.mean();
         x.add_scalar_mut(-mean);

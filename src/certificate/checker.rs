@@ -762,8 +762,9 @@ fn guard(
             ),
         )?;
     }
-    // Settling times: the grid's cells and the steps to the claimed time, n³ work each.
-    let n3 = (net.graph.n() as f64).powi(3);
+    // Settling times: the grid's cells and the steps to the claimed time, n³ + 2000 work
+    // each (the limit's unit).
+    let n3 = (net.graph.n() as f64).powi(3) + 2000.0;
     for (i, claim) in cert.settle.iter().enumerate() {
         let field = format!("settle[{i}]");
         magnitude(&format!("{field}.time.upper"), claim.time.upper)?;

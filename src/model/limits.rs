@@ -89,10 +89,10 @@ pub const LIMITS: [LimitInfo; 12] = [
     },
     LimitInfo {
         name: "settle_work",
-        default: 200_000_000_000,
-        bounds: "n³ × grid steps of one settling-time search or proof (each step one n×n \
-                 product and one norm test; the steps are the grid's cells plus the \
-                 settling time's worth of steps)",
+        default: 20_000_000_000,
+        bounds: "(n³ + 2000) × grid steps of one settling-time search or proof (each step \
+                 one n×n product and one norm test, 2000 for the fixed cost of a step; the \
+                 steps are the grid's cells plus the settling time's worth of steps)",
     },
 ];
 

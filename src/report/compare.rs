@@ -116,6 +116,9 @@ pub struct Row {
     pub rates: [Option<f64>; 6],
     /// Floquet rate estimate (periodic signals only).
     pub floquet: Option<f64>,
+    /// The settling time of the first `ε` computed: `(ε, lower, upper)`, `T*(ε) ∈ [lower,
+    /// upper]` proved (`None`: not proved, or `settle` not computed).
+    pub settle: Option<(f64, f64, f64)>,
 }
 
 impl Row {
@@ -143,6 +146,8 @@ pub struct Comparison {
     pub computed: Vec<Bound>,
     /// One per gain, in the order given.
     pub rows: Vec<Row>,
+    /// Whether `settle` was computed (the settling-time column).
+    pub settle: bool,
 }
 
 impl Comparison {
@@ -203,6 +208,11 @@ pub fn row(gain_text: &str, c: &Certified) -> Row {
         window: c.analysis.window.mid(),
         rates,
         floquet: t.floquet.filter(|f| f.is_finite() && *f > 0.0),
+        settle: c
+            .settle
+            .first()
+            .filter(|_| c.bounds.contains(BoundName::Settle))
+            .and_then(|(e, r)| r.as_ref().ok().map(|t| (*e, t.lower, t.upper))),
     }
 }
 
@@ -227,6 +237,9 @@ pub fn comparison(runs: &[(String, Certified)]) -> Comparison {
         window_source: first.window_source.to_string(),
         computed,
         rows: runs.iter().map(|(g, c)| row(g, c)).collect(),
+        settle: runs
+            .iter()
+            .any(|(_, c)| c.bounds.contains(BoundName::Settle) && !c.settle.is_empty()),
     }
 }
 
@@ -236,15 +249,27 @@ pub fn comparison(runs: &[(String, Certified)]) -> Comparison {
 /// `x > 0` with `digits` significant digits, rounded down (the printed decimal is ≤ `x`):
 /// plain notation in `[10⁻³, 10⁴)`, otherwise `d.ddde±x`.
 pub fn fmt_down(x: f64, digits: usize) -> String {
-    fmt_sig(x, digits, true)
+    fmt_sig(x, digits, Round::Down)
+}
+
+/// `x > 0` with `digits` significant digits, rounded up (the printed decimal is ≥ `x`).
+pub fn fmt_up(x: f64, digits: usize) -> String {
+    fmt_sig(x, digits, Round::Up)
 }
 
 /// `x` with `digits` significant digits, rounded to nearest.
 pub fn fmt_near(x: f64, digits: usize) -> String {
-    fmt_sig(x, digits, false)
+    fmt_sig(x, digits, Round::Near)
 }
 
-fn fmt_sig(x: f64, digits: usize, down: bool) -> String {
+#[derive(Clone, Copy, PartialEq)]
+enum Round {
+    Down,
+    Near,
+    Up,
+}
+
+fn fmt_sig(x: f64, digits: usize, round: Round) -> String {
     let digits = digits.max(1);
     if !(x.is_finite() && x > 0.0) {
         return format!("{}", x + 0.0);
@@ -259,11 +284,18 @@ fn fmt_sig(x: f64, digits: usize, down: bool) -> String {
             .parse()
             .expect("decimal")
     };
-    while down && m > 0 && value(m, e) > x {
+    while round == Round::Down && m > 0 && value(m, e) > x {
         m -= 1;
         if m < low {
             m = 10 * low - 1;
             e -= 1;
+        }
+    }
+    while round == Round::Up && value(m, e) < x {
+        m += 1;
+        if m >= 10 * low {
+            m = low;
+            e += 1;
         }
     }
     let ds = m.to_string();
@@ -345,6 +377,15 @@ pub fn comparison_text(c: &Comparison) -> String {
                     None => "-".to_string(),
                 });
             }
+            if c.settle {
+                cells.push(match r.settle {
+                    Some((_, lo, up)) if lo > 0.0 => {
+                        format!("{} (×{})", fmt_up(up, DIGITS), fmt_up(up / lo, 4))
+                    }
+                    Some((_, _, up)) => fmt_up(up, DIGITS),
+                    None => "-".to_string(),
+                });
+            }
             cells
         })
         .collect();
@@ -352,6 +393,13 @@ pub fn comparison_text(c: &Comparison) -> String {
     head.extend(c.computed.iter().map(|b| b.key().to_string()));
     if any_floquet {
         head.push("floquet (estimate)".into());
+    }
+    let settle_eps = c.rows.iter().find_map(|r| r.settle.map(|s| s.0));
+    if c.settle {
+        head.push(match settle_eps {
+            Some(e) => format!("settle T(ε = {})", fmt_near(e, 3)),
+            None => "settle T".to_string(),
+        });
     }
     let widths: Vec<usize> = (0..head.len())
         .map(|j| {
@@ -382,6 +430,14 @@ pub fn comparison_text(c: &Comparison) -> String {
         let _ = writeln!(
             o,
             "floquet: floating-point estimate of the best possible uniform rate, not a bound"
+        );
+    }
+    if c.settle {
+        let _ = writeln!(
+            o,
+            "settle: proved time after which ‖δ‖ is at most ε times what it was, from any start \
+             (rounded up); in parentheses its ratio to the proved lower bound on the worst-case \
+             settling time T*"
         );
     }
     if let Some(t) = trend(c) {
@@ -463,6 +519,15 @@ pub fn comparison_json(c: &Comparison) -> Value {
                 "floquet".into(),
                 r.floquet.map_or(Value::Null, |f| json!({ "estimate": f })),
             );
+            if c.settle {
+                m.insert(
+                    "settle".into(),
+                    r.settle.map_or(
+                        Value::Null,
+                        |(e, lo, up)| json!({ "eps": e, "lower": lo, "upper": up }),
+                    ),
+                );
+            }
             Value::Object(m)
         })
         .collect();

@@ -124,7 +124,10 @@ pub fn certify_text(c: &Certified) -> String {
     }
     let t = &c.transitions;
     let floquet = t.floquet;
-    if c.bounds.iter().any(|b| b != BoundName::Pe) {
+    if c.bounds
+        .iter()
+        .any(|b| b != BoundName::Pe && b != BoundName::Settle)
+    {
         let _ = writeln!(o);
         let _ = writeln!(
             o,

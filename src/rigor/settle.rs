@@ -144,13 +144,39 @@ impl<'c> SettleGrid<'c> {
     }
 }
 
+/// Where a [`Sliding`] window takes its factors: `F_q` maps the state at grid point `q` to
+/// the one at `q + 1`.
+pub trait Factors {
+    fn factor(&self, q: usize) -> &NonNegMr;
+    /// The dimension `n` of the factors.
+    fn dim(&self) -> usize;
+}
+
+impl Factors for SettleGrid<'_> {
+    fn factor(&self, q: usize) -> &NonNegMr {
+        SettleGrid::factor(self, q)
+    }
+    fn dim(&self) -> usize {
+        self.n
+    }
+}
+
+impl Factors for [NonNegMr] {
+    fn factor(&self, q: usize) -> &NonNegMr {
+        &self[q]
+    }
+    fn dim(&self) -> usize {
+        self.first().map_or(0, |f| f.rows())
+    }
+}
+
 /// The products `Φ(τ_hi, τ_lo)` of consecutive grid factors over a window `[lo, hi]` whose
 /// ends only move forward, by the two-stack queue: `back = Φ(τ_hi, τ_pivot)` grows by one
 /// GEMM per step of `hi`, `front[i − base] = Φ(τ_pivot, τ_i)` for `lo ≤ i < pivot` is rebuilt
 /// (one GEMM per entry) when `lo` reaches the pivot, so each product costs amortised O(1)
 /// GEMMs. Every product is an enclosure ([`NonNegMr::mul`]).
-pub struct Sliding<'g, 'c> {
-    grid: &'g SettleGrid<'c>,
+pub struct Sliding<'g, G: Factors + ?Sized> {
+    grid: &'g G,
     lo: usize,
     hi: usize,
     pivot: usize,
@@ -161,10 +187,10 @@ pub struct Sliding<'g, 'c> {
     cap: usize,
 }
 
-impl<'g, 'c> Sliding<'g, 'c> {
+impl<'g, G: Factors + ?Sized> Sliding<'g, G> {
     /// The empty window `[start, start]` (its product is `I`); `front` holds at most `cap`
     /// matrices.
-    pub fn new(grid: &'g SettleGrid<'c>, start: usize, cap: usize) -> Self {
+    pub fn new(grid: &'g G, start: usize, cap: usize) -> Self {
         Sliding {
             grid,
             lo: start,
@@ -172,7 +198,7 @@ impl<'g, 'c> Sliding<'g, 'c> {
             pivot: start,
             base: start,
             front: Vec::new(),
-            back: NonNegMr::identity(grid.n()),
+            back: NonNegMr::identity(grid.dim()),
             cap,
         }
     }
@@ -204,7 +230,7 @@ impl<'g, 'c> Sliding<'g, 'c> {
                 ));
             }
             let mut front = Vec::with_capacity(len);
-            let mut p = NonNegMr::identity(self.grid.n());
+            let mut p = NonNegMr::identity(self.grid.dim());
             for i in (self.lo..self.hi).rev() {
                 p = p.mul(self.grid.factor(i));
                 front.push(p.clone());
@@ -213,7 +239,7 @@ impl<'g, 'c> Sliding<'g, 'c> {
             self.front = front;
             self.base = self.lo;
             self.pivot = self.hi;
-            self.back = NonNegMr::identity(self.grid.n());
+            self.back = NonNegMr::identity(self.grid.dim());
         }
         self.lo += 1;
         Ok(())
@@ -466,5 +492,123 @@ pub fn verify_lower(
         Ok(())
     } else {
         Err(format!("‖Φ(τ_{end}, τ_{start})‖ > ε on 1⊥ is not proved"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigor::expm::held_factor;
+    use crate::rigor::matrix::IMatrix;
+    use crate::rigor::scalar::iv;
+    use nalgebra::SymmetricEigen;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random weighted Laplacian (float and enclosed) on `n` nodes.
+    fn laplacian(rng: &mut ChaCha8Rng, n: usize) -> (DMatrix<f64>, IMatrix) {
+        let mut l = DMatrix::zeros(n, n);
+        for a in 0..n {
+            for b in 0..a {
+                if rng.gen_bool(0.5) || b + 1 == a {
+                    let w: f64 = rng.gen_range(0.1..2.0);
+                    l[(a, a)] += w;
+                    l[(b, b)] += w;
+                    l[(a, b)] -= w;
+                    l[(b, a)] -= w;
+                }
+            }
+        }
+        let li = IMatrix::from_fn(n, n, |i, j| point(l[(i, j)]));
+        (l, li)
+    }
+
+    /// `exp(−tL)` in floats from a symmetric eigen-decomposition (independent of the
+    /// Taylor enclosure).
+    fn expm(l: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
+        let e = SymmetricEigen::new(l.clone());
+        let d = DMatrix::from_diagonal(&e.eigenvalues.map(|x| (-t * x).exp()));
+        &e.eigenvectors * d * e.eigenvectors.transpose()
+    }
+
+    fn norm_perp(phi: &DMatrix<f64>) -> f64 {
+        let n = phi.nrows();
+        (phi - DMatrix::from_element(n, n, 1.0 / n as f64))
+            .singular_values()
+            .max()
+    }
+
+    /// Random products of held factors, enclosed and in floats: the norm tests never claim
+    /// what the float norm contradicts, and decide correctly 2 % away from it.
+    #[test]
+    fn norm_tests_agree_with_singular_values() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for case in 0..24 {
+            let n = rng.gen_range(2..8);
+            let steps = rng.gen_range(1..40);
+            let mut enc = NonNegMr::identity(n);
+            let mut flt = DMatrix::identity(n, n);
+            for _ in 0..steps {
+                let (l, li) = laplacian(&mut rng, n);
+                let t: f64 = rng.gen_range(0.01..0.2);
+                enc = held_factor(&li, iv(t, t)).mul(&enc);
+                flt = expm(&l, t) * flt;
+            }
+            let norm = norm_perp(&flt);
+            // Above the precision of the enclosures (their width is about 1e-13 here): the
+            // range the settling times work in (ε ≥ 1e-8 or so).
+            if !(norm > 1e-7) {
+                continue;
+            }
+            assert!(proves_below(&enc, 1.02 * norm), "case {case}: ‖Φ‖ = {norm}");
+            assert!(
+                !proves_below(&enc, 0.98 * norm),
+                "case {case}: ‖Φ‖ = {norm}"
+            );
+            let z = norm_witness(&enc);
+            assert!(
+                proves_above(&enc, 0.98 * norm, &z),
+                "case {case}: ‖Φ‖ = {norm}"
+            );
+            assert!(
+                !proves_above(&enc, 1.02 * norm, &z),
+                "case {case}: ‖Φ‖ = {norm}"
+            );
+        }
+    }
+
+    /// The sliding window's products are the direct products (same enclosures up to the
+    /// order of the float operations): the float midpoints agree, and each direct product's
+    /// midpoint lies in the sliding one's enclosure.
+    #[test]
+    fn sliding_products_are_the_direct_products() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let n = 5;
+        let factors: Vec<NonNegMr> = (0..40)
+            .map(|_| {
+                let (_, li) = laplacian(&mut rng, n);
+                held_factor(&li, iv(0.1, 0.1))
+            })
+            .collect();
+        let mut sl = Sliding::new(&factors[..], 0, usize::MAX);
+        let (mut lo, mut hi) = (0usize, 0usize);
+        for _ in 0..60 {
+            hi = (hi + rng.gen_range(0..3)).min(39);
+            lo = (lo + rng.gen_range(0..2)).min(hi);
+            sl.move_to(lo, hi).unwrap();
+            let mut direct = NonNegMr::identity(n);
+            for f in &factors[lo..hi] {
+                direct = f.mul(&direct);
+            }
+            let p = sl.product().to_imatrix();
+            for i in 0..n {
+                for j in 0..n {
+                    assert!(
+                        p[(i, j)].contains(direct.mid[(i, j)]),
+                        "[{lo}, {hi}] ({i}, {j})"
+                    );
+                }
+            }
+        }
     }
 }
