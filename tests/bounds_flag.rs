@@ -154,7 +154,7 @@ fn each_bound_alone_claims_what_the_full_run_claims() {
             report_rows(&report).contains(&name.to_string()),
             name != "pe" && name != "settle"
         );
-        assert_eq!(report.contains("settle ε"), name == "settle", "{name}");
+        assert_eq!(report.contains("settle at ε"), name == "settle", "{name}");
         let others: Vec<String> = report_rows(&report)
             .into_iter()
             .filter(|r| r != name && r != "floquet")

@@ -502,6 +502,17 @@ fn numeric_rule(c: &str, raw: &str) -> (Expect, Expect, &'static str) {
         {
             (Either, Either, "metric diagonal")
         }
+        // Settling times: the checker proves the claimed inequalities themselves (it does not
+        // re-derive the numbers), so a weaker claim (a larger ε, a longer time.upper, a
+        // shorter time.lower) holds, and a stronger one is accepted only where it is still
+        // proved — the proofs keep some slack (docs/certificate-v1.md §3.11).
+        "/settle/*/eps" => (Either, Accept, "settle ε: larger is weaker"),
+        "/settle/*/time/upper" => (Either, Accept, "settle time: longer is weaker"),
+        "/settle/*/time/lower" => (Accept, Either, "settle lower end: shorter is weaker"),
+        // The grid and the lower witness: another grid or window is re-proved as given.
+        "/settle/*/witness/substeps" | "/settle/*/witness/below/*" => {
+            (Either, Either, "settle witness")
+        }
         // Witness numbers (γ, ρ, c₁, c₂, P, chain breaks/metrics/ρ_j, window counts): the
         // rate and constant are re-derived from them, so any change is refused (a changed
         // ρ or c moves the derived enclosure outside the claimed one; a changed count or
@@ -526,6 +537,15 @@ fn other_rule(c: &str, m: &Mut) -> (Expect, &'static str) {
             Refuse,
             "asked for, so it must be claimed or declared unproved",
         ),
+        // One settle claim fewer claims less (the other ε still claim `settle`); none at all
+        // leaves `settle` asked for and neither claimed nor declared unproved.
+        ("/settle/*", Mut::Remove | Mut::Null) => (Either, "one settle claim fewer"),
+        ("/settle", Mut::Remove | Mut::Null) => (Refuse, "asked for, so it must be claimed"),
+        // A list edit: one claim fewer is weaker (accepted); a repeat or a swap moves a claim
+        // to another index, whose statement names that index (refused).
+        ("/settle", Mut::List(_)) => (Either, "settle list edits"),
+        // Without the lower witness, time.lower > 0 has no proof.
+        ("/settle/*/witness/below", Mut::Remove | Mut::Null) => (Refuse, "lower end unproved"),
         // Without the list, the certificate reads as one written before `--bounds`.
         ("/bounds", Mut::Remove | Mut::Null) => (Accept, "no list: nothing to hold the claims to"),
         // Informational parts: the Floquet estimate, the optimiser report.

@@ -204,14 +204,14 @@ pub fn certify_text(c: &Certified) -> String {
         let _ = writeln!(
             o,
             "{:<13} {:>16} {:>16} {:>12}",
-            "settle ε", "T* ≥", "T* ≤ (proved)", "upper/lower"
+            "settle at ε", "T* ≥", "T* ≤ (proved)", "upper/lower"
         );
         for (eps, r) in &c.settle {
             let _ = match r {
                 Ok(t) => writeln!(
                     o,
                     "{:<13} {:>16} {:>16} {:>12}",
-                    format!("{eps:.3e}"),
+                    format!("settle {eps:.0e}"),
                     sig_down(t.lower),
                     sig_up(t.upper),
                     if t.lower > 0.0 {
@@ -220,7 +220,12 @@ pub fn certify_text(c: &Certified) -> String {
                         "-".to_string()
                     }
                 ),
-                Err(_) => writeln!(o, "{:<13} {:>16}", format!("{eps:.3e}"), "not proved"),
+                Err(_) => writeln!(
+                    o,
+                    "{:<13} {:>16}",
+                    format!("settle {eps:.0e}"),
+                    "not proved"
+                ),
             };
         }
     }
