@@ -64,6 +64,9 @@ pub struct CertifyArgs {
     pub eps: Vec<Decimal>,
 }
 
+/// Most settling-time `ε` of one certification (`--eps` and `[require] settle` together).
+pub const MAX_EPS: usize = 16;
+
 /// The `--eps` list of `pecert certify` when none is given.
 pub const DEFAULT_EPS: &str = "1e-3,1e-6";
 
@@ -232,6 +235,19 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         &args.eps
     };
     let settle_eps = settle_eps(eps_asked, &net);
+    // Each ε is a search of its own (bounded by settle_work): bound their number too.
+    if bounds.contains(BoundName::Settle) && settle_eps.len() > MAX_EPS {
+        return Err(InputError::field(
+            Path::new(COMMAND_LINE),
+            "--eps",
+            None,
+            format!(
+                "{} settling-time ε (--eps and [require] settle together), more than the {MAX_EPS} \
+                 one certification computes",
+                settle_eps.len()
+            ),
+        ));
+    }
     let (main, best) = rayon::join(
         || -> Result<_, InputError> {
             let (analysis, window_source) = match window {

@@ -95,6 +95,24 @@ fn claims(path: &Path) -> Vec<(f64, f64, f64)> {
         .unwrap_or_default()
 }
 
+/// `pecert certify NETWORK --bounds pe,settle EXTRA… --out OUT`, which must succeed, and
+/// `check` of the result, which must hold.
+fn certify_settle(network: &Path, out: &Path, extra: &[&str], tag: &str) {
+    let mut args: Vec<&std::ffi::OsStr> = vec!["certify".as_ref(), network.as_os_str()];
+    args.extend(extra.iter().map(|a| std::ffi::OsStr::new(*a)));
+    args.extend([
+        "--bounds".as_ref(),
+        "pe,settle".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "-q".as_ref(),
+    ]);
+    let run = crate::common::run_bin(&args, std::time::Duration::from_secs(120));
+    assert_eq!(run.code, Some(0), "{tag}: certify failed: {}", run.stderr);
+    let report = check_certificate(out).expect("checkable");
+    assert!(report.all_hold(), "{tag}: {:?}", report.results);
+}
+
 /// Certifies `net`'s settling times only, checks the certificate, and compares each claim
 /// with the float estimate: `lower ≤ T* ≤ upper` within the estimate's resolution, and
 /// `upper` within 2 % of the estimate. Returns the number of claims compared.
@@ -102,21 +120,7 @@ fn compare(net: &Net, tag: &str) -> usize {
     let dir = temp(tag);
     let network = net.write(&dir, tag);
     let out = dir.join("c.json");
-    let run = crate::common::run_bin(
-        &[
-            "certify".as_ref(),
-            network.as_os_str(),
-            "--bounds".as_ref(),
-            "pe,settle".as_ref(),
-            "--out".as_ref(),
-            out.as_os_str(),
-            "-q".as_ref(),
-        ],
-        std::time::Duration::from_secs(120),
-    );
-    assert_eq!(run.code, Some(0), "{tag}: certify failed: {}", run.stderr);
-    let report = check_certificate(&out).expect("checkable");
-    assert!(report.all_hold(), "{tag}: {:?}", report.results);
+    certify_settle(&network, &out, &[], tag);
     let h = (0..net.times.len())
         .map(|j| net.times.get(j + 1).copied().unwrap_or(net.end) - net.times[j])
         .fold(0.0, f64::max);
@@ -221,23 +225,13 @@ fn paper_fixture_settling_times_within_two_percent_at_k_1_and_50() {
             .unwrap();
         }
         let out: PathBuf = dir.join("c.json");
-        let run = crate::common::run_bin(
-            &[
-                "certify".as_ref(),
-                dir.join("fixtures/paper-4-agents/network.toml").as_os_str(),
-                "--gain".as_ref(),
-                format!("{gain}").as_ref(),
-                "--bounds".as_ref(),
-                "pe,settle".as_ref(),
-                "--out".as_ref(),
-                out.as_os_str(),
-                "-q".as_ref(),
-            ],
-            std::time::Duration::from_secs(120),
+        let g = format!("{gain}");
+        certify_settle(
+            &dir.join("fixtures/paper-4-agents/network.toml"),
+            &out,
+            &["--gain", &g],
+            &format!("paper k = {gain}"),
         );
-        assert_eq!(run.code, Some(0), "{}", run.stderr);
-        let report = check_certificate(&out).expect("checkable");
-        assert!(report.all_hold(), "{:?}", report.results);
         let net = paper_net(gain);
         let c = claims(&out);
         assert_eq!(c.len(), 2, "both default ε are claimed at k = {gain}");
@@ -407,5 +401,30 @@ fn certify_out_has_settle_claims_by_default() {
     assert_eq!(cert.settle.len(), 2, "the default ε are 1e-3 and 1e-6");
     assert!(cert.settle[0].eps <= 1e-3 && cert.settle[1].eps <= 1e-6);
     assert!(cert.settle[0].time.upper < cert.settle[1].time.upper);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn too_many_eps_are_bad_input_naming_the_flag() {
+    let dir = temp("settle-many-eps");
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let network = Net::random(&mut rng, &draw(10), true, 1.0).write(&dir, "many");
+    let list: Vec<String> = (1..=17).map(|i| format!("{i}e-3")).collect();
+    let list = list.join(",");
+    let run = crate::common::run_bin(
+        &[
+            "certify".as_ref(),
+            network.as_os_str(),
+            "--eps".as_ref(),
+            list.as_ref(),
+        ],
+        std::time::Duration::from_secs(60),
+    );
+    assert_eq!(run.code, Some(2), "{}", run.stderr);
+    assert!(
+        run.stderr.contains("--eps") && run.stderr.contains("16"),
+        "{}",
+        run.stderr
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
