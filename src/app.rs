@@ -67,6 +67,11 @@ pub struct CertifyArgs {
 /// Most settling-time `ε` of one certification (`--eps` and `[require] settle` together).
 pub const MAX_EPS: usize = 16;
 
+/// The levels added to the settle claims for the envelope (`envelope`, composed from all of
+/// them), after the `ε` asked for and the required ones, where not already among them: they
+/// give the envelope its first steps.
+pub const ENVELOPE_EPS: &str = "1e-1,1e-2";
+
 /// The `--eps` list of `pecert certify` when none is given.
 pub const DEFAULT_EPS: &str = "1e-3,1e-6";
 
@@ -234,7 +239,16 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     } else {
         &args.eps
     };
-    let settle_eps = settle_eps(eps_asked, &net);
+    let mut settle_eps = settle_eps(eps_asked, &net);
+    for e in ENVELOPE_EPS.split(',') {
+        let e = parse_eps(e).expect("the envelope's levels parse");
+        if !settle_eps
+            .iter()
+            .any(|o| o.enclosure.inf() == e.enclosure.inf())
+        {
+            settle_eps.push(e);
+        }
+    }
     // Each ε is a search of its own (bounded by settle_work): bound their number too.
     if bounds.contains(BoundName::Settle) && settle_eps.len() > MAX_EPS {
         return Err(InputError::field(
@@ -242,8 +256,8 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
             "--eps",
             None,
             format!(
-                "{} settling-time ε (--eps and [require] settle together), more than the {MAX_EPS} \
-                 one certification computes",
+                "{} settling-time ε (--eps, [require] settle and the envelope's levels \
+                 {ENVELOPE_EPS} together), more than the {MAX_EPS} one certification computes",
                 settle_eps.len()
             ),
         ));
@@ -756,7 +770,14 @@ pub fn simulate(args: &SimulateArgs) -> Result<Simulated, InputError> {
         sim::write_output(p, &sim::trace_csv(&trace), "CSV trace")?;
     }
     if let Some(p) = &args.plot {
-        let svg = sim::simulation_svg(net, &spec, &trace, &envs);
+        let lower_ends: Vec<(f64, f64)> = certified
+            .certificate
+            .settle
+            .iter()
+            .filter(|c| c.time.lower > 0.0)
+            .map(|c| (c.time.lower, c.eps))
+            .collect();
+        let svg = sim::simulation_svg(net, &spec, &trace, &envs, &lower_ends);
         sim::write_output(p, &svg, "plot")?;
     }
     let text = sim::summary_text(net, &spec, &trace, &checks, &written);

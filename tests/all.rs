@@ -13,6 +13,7 @@ mod check_format;
 mod checker_independence;
 mod cli_bad_input;
 mod compare;
+mod envelope;
 mod expm;
 mod fixture_paper;
 mod input_files;

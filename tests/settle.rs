@@ -30,9 +30,11 @@ fn settled(phi: &DMatrix<f64>, eps: f64) -> bool {
     c.singular_values().max() <= eps
 }
 
-/// A float estimate of `T*(ε)` from every `stride`-th sample start (`T*` is at least this
-/// less one fine step, and at most this plus `stride` sample steps): from each such start,
-/// the first point of a grid of `fine` parts per hold where the norm on `1⊥` is at most `ε`;
+/// A float estimate of `T*(ε)`: with `stride = 1` from every start on a grid of `fine` parts
+/// per hold (`T*` is then within one fine step of this), otherwise from every `stride`-th
+/// sample start (`T*` is at least this less one fine step, and at most this plus `stride`
+/// sample steps): from each start, the first point of the fine grid where the norm on `1⊥`
+/// is at most `ε`;
 /// on a finite horizon a start that never gets there counts `t_N − t_i`. `None` when a
 /// periodic start needs more than `max_periods` periods.
 fn tstar(net: &Net, eps: f64, fine: usize, max_periods: usize, stride: usize) -> Option<f64> {
@@ -43,7 +45,14 @@ fn tstar(net: &Net, eps: f64, fine: usize, max_periods: usize, stride: usize) ->
         .collect();
     let tau = net.end - net.times[0];
     let mut worst = 0.0f64;
-    for i in (0..n_seg).step_by(stride) {
+    // With stride 1, the starts are every point of the fine grid; otherwise every `stride`-th
+    // sample time.
+    let offsets = if stride == 1 { fine } else { 1 };
+    for (i, r0) in (0..n_seg)
+        .step_by(stride)
+        .flat_map(|i| (0..offsets).map(move |r| (i, r)))
+    {
+        let from = net.times[i] + r0 as f64 * len(i) / fine as f64;
         let mut phi = DMatrix::identity(net.n, net.n);
         let mut j = i;
         let settled = loop {
@@ -56,7 +65,8 @@ fn tstar(net: &Net, eps: f64, fine: usize, max_periods: usize, stride: usize) ->
             let seg = j % n_seg;
             let h = len(seg) / fine as f64;
             let mut done = None;
-            for r in 1..=fine {
+            let first = if j == i { r0 + 1 } else { 1 };
+            for r in first..=fine {
                 phi = &steps[seg] * &phi;
                 if settled(&phi, eps) {
                     done = Some(net.times[seg] + (j / n_seg) as f64 * tau + r as f64 * h);
@@ -69,8 +79,8 @@ fn tstar(net: &Net, eps: f64, fine: usize, max_periods: usize, stride: usize) ->
             j += 1;
         };
         worst = worst.max(match settled {
-            Some(at) => at - net.times[i],
-            None => net.end - net.times[i],
+            Some(at) => at - from,
+            None => net.end - from,
         });
     }
     Some(worst)
@@ -124,7 +134,7 @@ fn compare(net: &Net, tag: &str) -> usize {
     let h = (0..net.times.len())
         .map(|j| net.times.get(j + 1).copied().unwrap_or(net.end) - net.times[j])
         .fold(0.0, f64::max);
-    let fine = 8;
+    let fine = 32;
     let mut compared = 0;
     for (eps, lower, upper) in claims(&out) {
         let Some(t) = tstar(net, eps, fine, 40, 1) else {
@@ -234,7 +244,11 @@ fn paper_fixture_settling_times_within_two_percent_at_k_1_and_50() {
         );
         let net = paper_net(gain);
         let c = claims(&out);
-        assert_eq!(c.len(), 2, "both default ε are claimed at k = {gain}");
+        assert_eq!(
+            c.len(),
+            4,
+            "both default ε and the envelope's two levels are claimed at k = {gain}"
+        );
         let h = 2.0 * std::f64::consts::PI / 2000.0;
         // Every 8th sample start, ends on a grid of 2 parts per hold.
         let (fine, stride) = (2, 8);
@@ -398,8 +412,15 @@ fn certify_out_has_settle_claims_by_default() {
     let net = Net::random(&mut rng, &draw(20), true, 2.0);
     let network = net.write(&dir, "settle-default");
     let cert = certify_out(&network, &dir.join("c.json"), false);
-    assert_eq!(cert.settle.len(), 2, "the default ε are 1e-3 and 1e-6");
+    assert_eq!(
+        cert.settle.len(),
+        4,
+        "the default ε are 1e-3 and 1e-6, then the envelope's levels 1e-1 and 1e-2"
+    );
     assert!(cert.settle[0].eps <= 1e-3 && cert.settle[1].eps <= 1e-6);
+    assert!(cert.settle[2].eps <= 1e-1 && cert.settle[3].eps <= 1e-2);
+    assert!(cert.settle[2].eps > 0.0999 && cert.settle[3].eps > 0.00999);
+    assert!(cert.envelope.is_some());
     assert!(cert.settle[0].time.upper < cert.settle[1].time.upper);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -326,6 +326,7 @@ fn a_too_fast_envelope_is_reported_violated() {
         rate: 5.0,
         constant: 1.0,
         tree: None,
+        steps: Vec::new(),
     };
     let c = &check_envelopes(&tr, &[fake])[0];
     assert!(!c.held);

@@ -4,6 +4,7 @@
 
 pub mod chain;
 pub mod choice;
+pub mod envelope;
 pub mod float;
 pub mod paper;
 pub mod paper_best;

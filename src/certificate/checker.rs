@@ -17,6 +17,7 @@ use crate::model::{self, InputError, InputPolicy, Network, TreeCoords, WorkLimit
 use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use crate::rigor::chain::verify_chain_with;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
+use crate::rigor::envelope::{verify_point, MAX_FROM, MAX_POINTS};
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
@@ -33,8 +34,8 @@ use crate::rigor::transition::{
 use crate::rigor::window::CumulativeIntegrals;
 
 use super::format::{
-    Bound, BoundsRecord, Certificate, LambdaClaims, PaperBestWitness, PeClaims, RateClaim,
-    RequirementVerdict, SettleClaim, Witness, BOUND_NAMES, SCHEMA,
+    Bound, BoundsRecord, Certificate, EnvelopeClaim, LambdaClaims, PaperBestWitness, PeClaims,
+    RateClaim, RequirementVerdict, SettleClaim, Witness, BOUND_NAMES, SCHEMA,
 };
 use super::{requirements, statements};
 
@@ -540,6 +541,20 @@ pub fn check_certificate_with(
         }
     }
 
+    if let Some(env) = &cert.envelope {
+        let refusal = envelope_refusal(env, &cert.settle, &c.settle).or_else(|| {
+            words_refusal(&env.statement, &statements::envelope(periodic))
+                .map(|r| format!("statement: {r}"))
+        });
+        c.push(
+            format!(
+                "envelope: E(τ) at {} points, composed from the settle claims",
+                env.points.len()
+            ),
+            refusal,
+        );
+    }
+
     // Requirements: the network file's, with the verdicts the accepted claims give.
     let rates: Vec<(String, &RateClaim)> = requirements::rate_claims(&cert.rates)
         .into_iter()
@@ -617,6 +632,34 @@ fn verdicts_refusal(
             if let Some(w) = words_refusal(given.unwrap_or(""), proved) {
                 return Some(format!("{at}.reason: {w}"));
             }
+        }
+    }
+    None
+}
+
+/// Re-proves the envelope (`rigor::envelope`): points in order (`tau` increasing, `factor`
+/// decreasing), each composed only of settle claims that hold (`held`), each following from
+/// them. `None` when every point holds.
+fn envelope_refusal(env: &EnvelopeClaim, settle: &[SettleClaim], held: &[usize]) -> Option<String> {
+    if env.points.is_empty() {
+        return Some("points: none".to_string());
+    }
+    let levels: Vec<(f64, f64)> = settle.iter().map(|c| (c.eps, c.time.upper)).collect();
+    for (j, p) in env.points.iter().enumerate() {
+        let at = format!("points[{j}]");
+        if j > 0 {
+            let q = &env.points[j - 1];
+            if !(p.tau > q.tau && p.factor < q.factor) {
+                return Some(format!(
+                    "{at}: tau must increase and factor decrease from point to point"
+                ));
+            }
+        }
+        if let Some(&(i, _)) = p.from.iter().find(|(i, _)| !held.contains(i)) {
+            return Some(format!("{at}: composes settle[{i}], which does not hold"));
+        }
+        if let Err(e) = verify_point(&levels, p.tau, p.factor, &p.from) {
+            return Some(format!("{at}: {e}"));
         }
     }
     None
@@ -802,6 +845,32 @@ fn guard(
                 &format!("{field}.witness.below"),
                 &format!("a lower witness of {} grid steps", b.saturating_sub(a)),
             )?;
+        }
+    }
+    if let Some(env) = &cert.envelope {
+        if env.points.len() > MAX_POINTS {
+            return Err(InputError::field(
+                path,
+                "envelope.points",
+                None,
+                format!(
+                    "{} points, more than the {MAX_POINTS} an envelope may have",
+                    env.points.len()
+                ),
+            ));
+        }
+        for (j, p) in env.points.iter().enumerate() {
+            if p.from.len() > MAX_FROM {
+                return Err(InputError::field(
+                    path,
+                    &format!("envelope.points[{j}].from"),
+                    None,
+                    format!(
+                        "composes {} settle claims, more than the {MAX_FROM} a point may name",
+                        p.from.len()
+                    ),
+                ));
+            }
         }
     }
     for (name, claim) in claims {

@@ -308,6 +308,31 @@ pub struct SettleWitness {
     pub below: Option<(usize, usize)>,
 }
 
+/// `envelope`: the certified envelope `E(τ)` of the disagreement, composed from the settle
+/// claims (docs/certificate-v1.md, "envelope"; the proof is in `rigor::envelope`).
+///
+/// Claims `‖δ(s + θ)‖₂ ≤ E(θ)·‖δ(s)‖₂` for every start `s` and `θ ≥ 0` (all real `s` for
+/// periodic signals, `t_0 ≤ s ≤ s + θ ≤ t_N` on a finite horizon), where
+/// `E(θ) = min{points[j].factor : points[j].tau ≤ θ}` and `E(θ) = 1` before the first point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvelopeClaim {
+    pub statement: String,
+    /// `tau` strictly increasing, `factor` strictly decreasing.
+    pub points: Vec<EnvelopePoint>,
+}
+
+/// One step of an [`EnvelopeClaim`]: `E(θ) ≤ factor` for `θ ≥ tau`, because
+/// `tau ≥ Σ m·settle[i].time.upper` and `factor ≥ Π settle[i].eps^m` over `from = [[i, m], …]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvelopePoint {
+    pub tau: f64,
+    pub factor: f64,
+    /// The settle claims composed, `[index, multiplicity]`, each index once.
+    pub from: Vec<(usize, u32)>,
+}
+
 /// A number of a requirement: the decimal as written in the network file's `[require]`, and
 /// its exact value: `lower ≤ value ≤ upper` (`lower = upper` when the decimal is a binary64
 /// value, else the two binary64 neighbours of the decimal).
@@ -398,6 +423,9 @@ pub struct Certificate {
     /// Settling times, one per `ε` asked for (`certify --eps`), in that order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub settle: Vec<SettleClaim>,
+    /// The settle claims composed into a step envelope (absent without settle claims).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub envelope: Option<EnvelopeClaim>,
     /// The verdicts on the network file's `[require]` (absent when it has none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub requirements: Vec<RequirementVerdict>,

@@ -103,6 +103,21 @@ pub fn settle(i: usize, periodic: bool, has_lower: bool) -> String {
     text
 }
 
+/// `envelope.statement`: the step envelope composed from the settle claims.
+pub fn envelope(periodic: bool) -> String {
+    let times = if periodic {
+        "all real s and θ ≥ 0"
+    } else {
+        "all t_0 ≤ s ≤ s + θ ≤ t_N"
+    };
+    format!(
+        "‖δ(s + θ)‖₂ ≤ E(θ)·‖δ(s)‖₂ for {times}, where E(θ) is the least factor of the points \
+         with tau ≤ θ (1 before the first) and δ = x − mean(x)·1 the disagreement; each point \
+         composes settle claims: tau ≥ Σ m·settle[i].time.upper and factor ≥ Π settle[i].eps^m \
+         over its from = [[i, m], …]"
+    )
+}
+
 /// The note written when a breakpoint window is exactly not persistently exciting.
 pub fn silent_note(start: f64, silent_edges: &[&str]) -> String {
     format!(

@@ -5,6 +5,7 @@ use std::path::{Component, Path, PathBuf};
 use crate::model::read::normalize;
 
 use crate::app::Optimized;
+use crate::bounds::envelope::envelope_points;
 use crate::bounds::paper_best::PaperBest;
 use crate::bounds::selection::{BoundName, BoundSet};
 use crate::bounds::settle::SettleTime;
@@ -13,10 +14,10 @@ use crate::bounds::{PaperAnalysis, PeBounds};
 use crate::model::Network;
 
 use super::format::{
-    Assumptions, BottleneckReport, Bound, BoundsRecord, Certificate, ContractionWitness, Estimate,
-    GramianWitness, InputRef, LambdaClaims, Limits, Mu1Report, OptimizerReport, PaperBestWitness,
-    PeClaims, RateClaim, RateClaims, SettleClaim, SettleWitness, SolverRunRecord,
-    SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
+    Assumptions, BottleneckReport, Bound, BoundsRecord, Certificate, ContractionWitness,
+    EnvelopeClaim, EnvelopePoint, Estimate, GramianWitness, InputRef, LambdaClaims, Limits,
+    Mu1Report, OptimizerReport, PaperBestWitness, PeClaims, RateClaim, RateClaims, SettleClaim,
+    SettleWitness, SolverRunRecord, SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
 };
 use super::{requirements, statements};
 
@@ -233,6 +234,7 @@ pub fn build_certificate(
     } else {
         Vec::new()
     };
+    let envelope = envelope_claim(&settle, net);
     let unproved = bounds
         .iter()
         .filter(|&b| match b {
@@ -268,12 +270,33 @@ pub fn build_certificate(
         rates,
         limit: Limits { floquet },
         settle,
+        envelope,
         requirements: Vec::new(),
         optimizer,
         notes,
     };
     record_requirements(&mut cert, net);
     cert
+}
+
+/// The step envelope composed from the settle claims (`bounds::envelope`), up to four times
+/// the longest settling time (on a finite horizon, not beyond `t_N − t_0`: no pair of times
+/// is further apart); `None` without settle claims.
+fn envelope_claim(settle: &[SettleClaim], net: &Network) -> Option<EnvelopeClaim> {
+    let levels: Vec<(f64, f64)> = settle.iter().map(|c| (c.eps, c.time.upper)).collect();
+    let longest = levels.iter().map(|l| l.1).fold(0.0, f64::max);
+    let mut tau_max = 4.0 * longest;
+    if !net.signals.periodic {
+        tau_max = tau_max.min(net.signals.end.nearest - net.signals.times[0].nearest);
+    }
+    let points: Vec<EnvelopePoint> = envelope_points(&levels, tau_max)
+        .into_iter()
+        .map(|(tau, factor, from)| EnvelopePoint { tau, factor, from })
+        .collect();
+    (!points.is_empty()).then(|| EnvelopeClaim {
+        statement: statements::envelope(net.signals.periodic),
+        points,
+    })
 }
 
 /// Records the verdict on each requirement of `net`'s `[require]` in `cert`, from every

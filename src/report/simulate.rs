@@ -376,9 +376,23 @@ pub struct Envelope {
     /// of a tree `T'` other than the trace's (`paper_best`'s witness tree); `None`: the
     /// trace's own norm ([`Trace::norm`]).
     pub tree: Option<Vec<usize>>,
+    /// The steps `(τ_j, f_j)` of the step envelope `E` (the certificate's `envelope`:
+    /// `‖δ(t)‖₂ ≤ E(t − t₀)·‖δ(t₀)‖₂`, `E(θ) = min{f_j : τ_j ≤ θ}`, 1 before the first); empty
+    /// for an exponential envelope (then `rate` and `constant` define it; for a step envelope
+    /// they are NaN).
+    pub steps: Vec<(f64, f64)>,
 }
 
 impl Envelope {
+    /// `E(θ)` of a step envelope (1 before its first step).
+    pub fn step_factor(&self, theta: f64) -> f64 {
+        self.steps
+            .iter()
+            .take_while(|(tau, _)| *tau <= theta)
+            .map(|&(_, f)| f)
+            .fold(1.0, f64::min)
+    }
+
     /// The bounded norm at time `t`: `‖x_T(t)‖₂`, `‖δ(t)‖₂`, or `‖x_T'(t)‖₂` for another tree.
     pub fn norm_at(&self, t: &str) -> String {
         match (&self.tree, self.norm) {
@@ -389,7 +403,11 @@ impl Envelope {
 
     /// The bound at `t` for a trajectory starting at `t0` with norm `n0`.
     pub fn bound(&self, t0: f64, n0: f64, t: f64) -> f64 {
-        self.constant * (-self.rate * (t - t0)).exp() * n0
+        if self.steps.is_empty() {
+            self.constant * (-self.rate * (t - t0)).exp() * n0
+        } else {
+            self.step_factor(t - t0) * n0
+        }
     }
 }
 
@@ -437,9 +455,21 @@ pub fn envelopes(c: &Certified) -> Vec<Envelope> {
                 rate: claim.get("lower")?.as_f64()?,
                 constant: claim.get("constant")?.get("upper")?.as_f64()?,
                 tree,
+                steps: Vec::new(),
             })
         })
         .collect();
+    // The step envelope composed from the settle claims, on the disagreement.
+    if let Some(env) = &c.certificate.envelope {
+        out.push(Envelope {
+            name: "settle".to_string(),
+            norm: Norm::Disagreement,
+            rate: f64::NAN,
+            constant: f64::NAN,
+            tree: None,
+            steps: env.points.iter().map(|p| (p.tau, p.factor)).collect(),
+        });
+    }
     let order = |n: &str| {
         ["paper", "paper_best", "gramian", "contraction", "periodic"]
             .iter()
@@ -529,11 +559,14 @@ pub fn check_envelopes(trace: &Trace, envs: &[Envelope]) -> Vec<EnvelopeCheck> {
                 closest_at: t0,
                 first_violation: None,
             };
+            // A step envelope is 1 before its first step (δ never grows): the closest
+            // approach is measured from there on.
+            let from = env.steps.first().map_or(t0, |s| t0 + s.0);
             for (&t, &v) in trace.times.iter().zip(norm) {
                 let b = env.bound(t0, n0, t);
                 let ok = v <= b * (1.0 + REL_TOL) || v <= f64::MIN_POSITIVE;
                 let ratio = if v == 0.0 { 0.0 } else { v / b };
-                if ratio > check.closest {
+                if ratio > check.closest && t >= from {
                     check.closest = ratio;
                     check.closest_at = t;
                 }
@@ -620,7 +653,18 @@ pub fn short(x: f64) -> String {
 
 /// The figure `pecert simulate --plot` writes: the agents (2-D paths with `y0`, otherwise
 /// `x_i(t)`), then `‖x_T‖₂` and `‖δ‖₂` on log axes, each under every certified envelope on it.
-pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Envelope]) -> String {
+///
+/// `lower_ends` are the proved lower ends `(time.lower, ε)` of the settle claims: from some
+/// start `s` and some `δ(s)`, `‖δ(s + θ)‖₂ > ε‖δ(s)‖₂` for all `θ ≤ time.lower`; drawn beside
+/// the step envelope (scaled to the trace's `‖δ(t₀)‖₂`), they show how close it is to the
+/// worst case.
+pub fn simulation_svg(
+    net: &Network,
+    spec: &SimSpec,
+    trace: &Trace,
+    envs: &[Envelope],
+    lower_ends: &[(f64, f64)],
+) -> String {
     use super::plot::{Figure, Panel, Scale, Series};
     let n = trace.n;
     let t0 = trace.times[0];
@@ -745,7 +789,52 @@ pub fn simulation_svg(net: &Network, spec: &SimSpec, trace: &Trace, envs: &[Enve
             .color(color)
             .width(1.6),
         );
-        for env in &on {
+        for env in on.iter().filter(|e| !e.steps.is_empty()) {
+            // E(t − t₀)·n₀ as a staircase, cut at `until`.
+            let mut pts = vec![(t0, n0)];
+            let mut level = n0;
+            for &(tau, f) in &env.steps {
+                let t = t0 + tau;
+                if t > spec.until {
+                    break;
+                }
+                pts.push((t, level));
+                level = f * n0;
+                pts.push((t, level));
+            }
+            pts.push((spec.until, level));
+            p.series.push(
+                Series::line(format!("envelope:{}", env.name), pts)
+                    .label(format!(
+                        "certified envelope E({})·{}: settle claims composed",
+                        if t0 == 0.0 {
+                            "t".to_string()
+                        } else {
+                            format!("t − {}", short(t0))
+                        },
+                        env.norm_at(&short(t0))
+                    ))
+                    .color(envelope_color(&env.name))
+                    .width(1.6),
+            );
+            if !lower_ends.is_empty() {
+                let marks: Vec<(f64, f64)> = lower_ends
+                    .iter()
+                    .filter(|(lo, _)| t0 + lo <= spec.until)
+                    .map(|&(lo, e)| (t0 + lo, e * n0))
+                    .collect();
+                p.series.push(
+                    Series::markers("settle:lower".to_string(), marks)
+                        .label(
+                            "proved worst case: from some start, still above ε·‖δ(s)‖₂ after \
+                             this long"
+                                .to_string(),
+                        )
+                        .color(envelope_color(&env.name)),
+                );
+            }
+        }
+        for env in on.iter().filter(|e| e.steps.is_empty()) {
             let k = 128;
             let pts: Vec<(f64, f64)> = (0..=k)
                 .map(|j| {
@@ -807,6 +896,7 @@ pub fn envelope_color(name: &str) -> &'static str {
         "gramian" => "#ff7f0e",
         "contraction" => "#1f77b4",
         "periodic" => "#2ca02c",
+        "settle" => "#000080",
         _ => "#9467bd",
     }
 }
@@ -927,18 +1017,25 @@ pub fn summary_text(
     }
     for c in checks {
         let e = &c.envelope;
+        let since = if t0 == 0.0 {
+            "t".to_string()
+        } else {
+            format!("(t − {})", short(t0))
+        };
+        let shape = if e.steps.is_empty() {
+            format!(
+                "{} · exp(−{} · {since})",
+                short_dir(e.constant, true),
+                short_dir(e.rate, false)
+            )
+        } else {
+            format!("E({since}) [{} steps]", e.steps.len())
+        };
         let _ = writeln!(
             o,
-            "envelope  {:<12} {} ≤ {} · exp(−{} · {}) · {}: {}",
+            "envelope  {:<12} {} ≤ {shape} · {}: {}",
             e.name.as_str(),
             e.norm_at("t"),
-            short_dir(e.constant, true),
-            short_dir(e.rate, false),
-            if t0 == 0.0 {
-                "t".to_string()
-            } else {
-                format!("(t − {})", short(t0))
-            },
             e.norm_at(&short(t0)),
             if !c.checked {
                 "NOT CHECKED: the trace has no norm for this envelope's tree".to_string()
@@ -1022,17 +1119,22 @@ pub fn summary_json(
     let envs: Vec<serde_json::Value> = checks
         .iter()
         .map(|c| {
-            json!({
+            let mut e = json!({
                 "name": c.envelope.name,
                 "norm": c.envelope.norm.key(),
-                "rate": c.envelope.rate,
-                "constant": c.envelope.constant,
+                "rate": (c.envelope.steps.is_empty()).then_some(c.envelope.rate),
+                "constant": (c.envelope.steps.is_empty()).then_some(c.envelope.constant),
+
                 "tree": c.envelope.tree.as_ref().map(|t| names(t)),
                 "held": c.held,
                 "closest_ratio": sig10(c.closest),
                 "closest_at": sig10(c.closest_at),
                 "first_violation": c.first_violation.map(sig10),
-            })
+            });
+            if !c.envelope.steps.is_empty() {
+                e["steps"] = json!(c.envelope.steps);
+            }
+            e
         })
         .collect();
     let path = |p: &Option<std::path::PathBuf>| p.as_ref().map(|p| p.display().to_string());

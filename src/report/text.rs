@@ -229,6 +229,32 @@ pub fn certify_text(c: &Certified) -> String {
             };
         }
     }
+    if let Some(env) = &c.certificate.envelope {
+        // The first steps of E(τ), then where it ends.
+        let shown: Vec<String> = env
+            .points
+            .iter()
+            .take(6)
+            .map(|p| {
+                format!(
+                    "{} at {}",
+                    super::compare::fmt_up(p.factor, 4),
+                    super::compare::fmt_up(p.tau, 4)
+                )
+            })
+            .collect();
+        let last = env.points.last().expect("an envelope has points");
+        let _ = writeln!(
+            o,
+            "envelope      E(τ) ≤ {}{} ({} steps, composed from the settle claims; E(τ) ≤ {} \
+             for τ ≥ {})",
+            shown.join(", "),
+            if env.points.len() > 6 { ", …" } else { "" },
+            env.points.len(),
+            super::compare::fmt_up(last.factor, 4),
+            super::compare::fmt_up(last.tau, 4)
+        );
+    }
     // Every "not proved" says why: which inequality failed, with the float numbers.
     let mut why: Vec<(&str, String)> = Vec::new();
     if a.rate.is_none() && asked(BoundName::Paper) {

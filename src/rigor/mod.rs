@@ -8,6 +8,7 @@ pub mod band;
 pub mod chain;
 pub mod cholesky;
 pub mod eigen;
+pub mod envelope;
 pub mod expm;
 pub mod log;
 pub mod matrix;
