@@ -121,46 +121,31 @@ fn compare(net: &Net, tag: &str) -> usize {
     compared
 }
 
+/// [`compare`] on random networks drawn from `seed`, one per gain; at least `min` steps.
+fn compare_random(seed: u64, samples: usize, periodic: bool, gains: &[f64], min: usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let kind = if periodic { "periodic" } else { "finite" };
+    let mut compared = 0;
+    for (case, &gain) in gains.iter().enumerate() {
+        let net = Net::random(&mut rng, &draw(samples), periodic, gain);
+        compared += compare(&net, &format!("envelope-{kind}-{case}"));
+    }
+    assert!(compared >= min, "only {compared} steps compared");
+}
+
 #[test]
 fn envelope_steps_bound_the_float_worst_case_periodic() {
-    let mut rng = ChaCha8Rng::seed_from_u64(61);
-    let mut compared = 0;
-    for (case, gain) in [1.0, 6.0].into_iter().enumerate() {
-        let net = Net::random(&mut rng, &draw(30), true, gain);
-        compared += compare(&net, &format!("envelope-periodic-{case}"));
-    }
-    assert!(compared >= 10, "only {compared} steps compared");
+    compare_random(61, 30, true, &[1.0, 6.0], 10);
 }
 
 #[test]
 fn envelope_steps_bound_the_float_worst_case_finite_horizon() {
-    let mut rng = ChaCha8Rng::seed_from_u64(67);
-    let mut compared = 0;
-    for (case, gain) in [3.0, 12.0].into_iter().enumerate() {
-        let net = Net::random(&mut rng, &draw(150), false, gain);
-        compared += compare(&net, &format!("envelope-finite-{case}"));
-    }
-    assert!(compared >= 4, "only {compared} steps compared");
+    compare_random(67, 150, false, &[3.0, 12.0], 4);
 }
 
-/// A temp copy of the paper fixture and its checked-in certificate (same relative layout).
+/// A temp copy of the paper fixture and its checked-in certificate.
 fn layout(tag: &str) -> PathBuf {
-    let root = temp(&format!("envelope-tamper-{tag}"));
-    std::fs::create_dir_all(root.join("fixtures/paper-4-agents")).unwrap();
-    std::fs::create_dir_all(root.join("certificates")).unwrap();
-    for f in ["network.toml", "weights.csv"] {
-        std::fs::copy(
-            Path::new("fixtures/paper-4-agents").join(f),
-            root.join("fixtures/paper-4-agents").join(f),
-        )
-        .unwrap();
-    }
-    std::fs::copy(
-        "certificates/paper-4-agents.json",
-        root.join("certificates/paper-4-agents.json"),
-    )
-    .unwrap();
-    root
+    crate::common::paper_layout(&format!("envelope-tamper-{tag}"), true)
 }
 
 /// The checker's verdict on `envelope` after `edit` (`Err`: the check stopped, with its

@@ -225,15 +225,7 @@ fn paper_net(gain: f64) -> Net {
 #[test]
 fn paper_fixture_settling_times_within_two_percent_at_k_1_and_50() {
     for gain in [1.0f64, 50.0] {
-        let dir = temp(&format!("settle-paper-{gain}"));
-        std::fs::create_dir_all(dir.join("fixtures/paper-4-agents")).unwrap();
-        for f in ["network.toml", "weights.csv"] {
-            std::fs::copy(
-                Path::new("fixtures/paper-4-agents").join(f),
-                dir.join("fixtures/paper-4-agents").join(f),
-            )
-            .unwrap();
-        }
+        let dir = crate::common::paper_layout(&format!("settle-paper-{gain}"), false);
         let out: PathBuf = dir.join("c.json");
         let g = format!("{gain}");
         certify_settle(
@@ -269,25 +261,8 @@ fn paper_fixture_settling_times_within_two_percent_at_k_1_and_50() {
     }
 }
 
-/// A temp copy of the paper fixture and its checked-in certificate (same relative layout).
 fn layout(tag: &str) -> PathBuf {
-    let root = temp(&format!("settle-tamper-{tag}"));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(root.join("fixtures/paper-4-agents")).unwrap();
-    std::fs::create_dir_all(root.join("certificates")).unwrap();
-    for f in ["network.toml", "weights.csv"] {
-        std::fs::copy(
-            Path::new("fixtures/paper-4-agents").join(f),
-            root.join("fixtures/paper-4-agents").join(f),
-        )
-        .unwrap();
-    }
-    std::fs::copy(
-        "certificates/paper-4-agents.json",
-        root.join("certificates/paper-4-agents.json"),
-    )
-    .unwrap();
-    root
+    crate::common::paper_layout(&format!("settle-tamper-{tag}"), true)
 }
 
 /// The checker's verdict on `settle[0]` after `edit`.

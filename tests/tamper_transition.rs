@@ -1,30 +1,13 @@
 //! Tampering with the transition-based claims (rates.contraction, rates.periodic and their
 //! witnesses) must make the checker refuse them; tampering that keeps them true must not.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use pecert::certificate::check_certificate;
 use serde_json::Value;
 
-/// A temp copy of the fixture and its certificate with the same relative layout.
 fn layout(tag: &str) -> PathBuf {
-    let root = std::env::temp_dir().join(format!("pecert-tamper-tr-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(root.join("fixtures/paper-4-agents")).unwrap();
-    std::fs::create_dir_all(root.join("certificates")).unwrap();
-    for f in ["network.toml", "weights.csv"] {
-        std::fs::copy(
-            Path::new("fixtures/paper-4-agents").join(f),
-            root.join("fixtures/paper-4-agents").join(f),
-        )
-        .unwrap();
-    }
-    std::fs::copy(
-        "certificates/paper-4-agents.json",
-        root.join("certificates/paper-4-agents.json"),
-    )
-    .unwrap();
-    root
+    crate::common::paper_layout(&format!("tamper-tr-{tag}"), true)
 }
 
 /// Applies `edit` to the certificate and returns the checker's verdict line for `claim`.

@@ -306,3 +306,27 @@ pub fn certify_out(network: &Path, out: &Path, optimize: bool) -> pecert::certif
     std::fs::write(out, text).unwrap();
     c.certificate
 }
+
+/// A temp folder `temp(tag)` holding a copy of the paper fixture and, when `certificate`, of
+/// its checked-in certificate, in the repository's relative layout (`fixtures/paper-4-agents/`,
+/// `certificates/paper-4-agents.json`), so the certificate's input paths resolve.
+pub fn paper_layout(tag: &str, certificate: bool) -> PathBuf {
+    let root = temp(tag);
+    std::fs::create_dir_all(root.join("fixtures/paper-4-agents")).unwrap();
+    for f in ["network.toml", "weights.csv"] {
+        std::fs::copy(
+            Path::new("fixtures/paper-4-agents").join(f),
+            root.join("fixtures/paper-4-agents").join(f),
+        )
+        .unwrap();
+    }
+    if certificate {
+        std::fs::create_dir_all(root.join("certificates")).unwrap();
+        std::fs::copy(
+            "certificates/paper-4-agents.json",
+            root.join("certificates/paper-4-agents.json"),
+        )
+        .unwrap();
+    }
+    root
+}
