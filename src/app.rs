@@ -39,6 +39,63 @@ pub mod exit {
     pub const BAD_INPUT: i32 = 2;
 }
 
+/// The value parsers of the command line (clap `value_parser`s, so a bad value is clap's
+/// `error: invalid value 'V' for '--flag <FLAG>': REASON`, exit 2, before any file is read).
+/// Each makes the checks of its value that need no input file, with the messages of the
+/// library's own checks, and returns the text as given: the commands parse it again, with the
+/// same result, and make the checks that need the network (a window within the horizon, one
+/// `--x0` value per agent, `--until` not before `t_0`, the `--tree` edges).
+pub mod args {
+    use std::path::Path;
+
+    use crate::model::network::{check_gain, check_window_positive, parse_override, COMMAND_LINE};
+    use crate::model::WorkLimits;
+
+    /// `--gain K`: a decimal, `0 < K ≤ 1e100` provably.
+    pub fn gain(text: &str) -> Result<String, String> {
+        parse_override(text, "--gain")
+            .and_then(|g| check_gain(&g, Path::new(COMMAND_LINE), "--gain"))
+            .map(|()| text.to_string())
+            .map_err(|e| e.message)
+    }
+
+    /// `--window T`: a decimal, `T > 0` provably (the horizon's bounds need the network).
+    pub fn window(text: &str) -> Result<String, String> {
+        parse_override(text, "--window")
+            .and_then(|w| check_window_positive(&w, Path::new(COMMAND_LINE), "--window"))
+            .map(|()| text.to_string())
+            .map_err(|e| e.message)
+    }
+
+    /// `--until T`: a finite decimal (not before `t_0` and, for a finite horizon, not after
+    /// `t_N`: that needs the network).
+    pub fn until(text: &str) -> Result<String, String> {
+        parse_override(text, "--until")
+            .map(|_| text.to_string())
+            .map_err(|e| e.message)
+    }
+
+    /// `--gains LIST`: see [`super::parse_gains`].
+    pub fn gains(text: &str) -> Result<String, String> {
+        super::parse_gains(text)
+            .map(|_| text.to_string())
+            .map_err(|e| e.message)
+    }
+
+    /// `--x0`, `--y0`: comma-separated finite numbers (one per agent: that needs the network).
+    pub fn state(text: &str) -> Result<String, String> {
+        crate::report::simulate::state_values(text).map(|_| text.to_string())
+    }
+
+    /// `--limit NAME=VALUE`: a known limit, a positive integer (see [`WorkLimits::set`]).
+    pub fn limit(text: &str) -> Result<String, String> {
+        WorkLimits::default()
+            .set(text)
+            .map(|()| text.to_string())
+            .map_err(|e| e.message)
+    }
+}
+
 /// Options of `pecert certify`.
 #[derive(Clone, Debug, Default)]
 pub struct CertifyArgs {

@@ -36,10 +36,10 @@ enum Command {
         network: PathBuf,
         /// Gain k (overrides the network file).
         // Negative numbers are values, so `--gain -1` reaches our own "> 0" check.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::gain)]
         gain: Option<String>,
         /// Window length T (overrides [certify] window).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::window)]
         window: Option<String>,
         /// Spanning tree edges, comma-separated (overrides [certify] tree).
         #[arg(long, value_delimiter = ',')]
@@ -58,7 +58,7 @@ enum Command {
         bounds: Option<Vec<BoundName>>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress spinner.
         #[arg(long, short)]
@@ -93,7 +93,7 @@ enum Command {
         max_input_bytes: Option<u64>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// The report: text (a line per claim and per requirement), json (one object with a
         /// `version`), or junit (JUnit XML: a test case per claim and per requirement).
@@ -105,16 +105,16 @@ enum Command {
         /// The network file (network.toml).
         network: PathBuf,
         /// Initial state, one value per agent, comma-separated (e.g. `--x0 0.1,0.1,0.77,0.8`).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::state)]
         x0: String,
         /// Initial second coordinates, for 2-D positions (each coordinate evolves alike).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::state)]
         y0: Option<String>,
         /// Simulate until this time (at most t_N for a finite horizon).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::until)]
         until: String,
         /// Gain k (overrides the network file).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::gain)]
         gain: Option<String>,
         /// Write an SVG plot: the agents, and the norms under every certified envelope.
         #[arg(long)]
@@ -127,7 +127,7 @@ enum Command {
         json: bool,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
@@ -141,10 +141,15 @@ enum Command {
         /// The network file (network.toml).
         network: PathBuf,
         /// Gains k, comma-separated.
-        #[arg(long, allow_hyphen_values = true, default_value = app::DEFAULT_GAINS)]
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            default_value = app::DEFAULT_GAINS,
+            value_parser = app::args::gains
+        )]
         gains: String,
         /// Window length T (overrides [certify] window).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::window)]
         window: Option<String>,
         /// Write an SVG plot: rate versus k on log–log axes, one line per bound.
         #[arg(long)]
@@ -163,7 +168,7 @@ enum Command {
         bounds: Option<Vec<BoundName>>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]

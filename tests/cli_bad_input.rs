@@ -40,6 +40,11 @@ fn certify_fails(net: &PathBuf, extra: &[&str]) -> String {
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.is_empty(),
+        "an error prints nothing on stdout: {stdout}"
+    );
     stderr
 }
 
@@ -113,7 +118,7 @@ fn cli_gain_override_not_positive() {
     let net = write("gain_override", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "0"]),
-        &["command line", "--gain", "> 0"],
+        &["error: invalid value '0' for '--gain <GAIN>'", "> 0"],
     );
 }
 
@@ -205,7 +210,10 @@ fn cli_gain_override_not_a_number() {
     let net = write("gain_text", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "abc"]),
-        &["command line", "--gain", "`abc` is not a decimal number"],
+        &[
+            "error: invalid value 'abc' for '--gain <GAIN>'",
+            "`abc` is not a decimal number",
+        ],
     );
     expect(
         &certify_fails(&net, &["--gain", "1.5x"]),
@@ -222,7 +230,7 @@ fn cli_gain_override_not_finite() {
     let net = write("gain_huge", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "1e400"]),
-        &["command line", "--gain", "not a finite number"],
+        &["'--gain <GAIN>'", "not a finite number"],
     );
 }
 
@@ -232,7 +240,7 @@ fn cli_gain_override_negative() {
     let net = write("gain_negative", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "-1"]),
-        &["command line", "--gain", "> 0", "found -1"],
+        &["'-1' for '--gain <GAIN>'", "> 0", "found -1"],
     );
 }
 
@@ -241,7 +249,10 @@ fn cli_window_override_not_a_number() {
     let net = write("window_text", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "two"]),
-        &["command line", "--window", "`two` is not a decimal number"],
+        &[
+            "'two' for '--window <WINDOW>'",
+            "`two` is not a decimal number",
+        ],
     );
     expect(
         &certify_fails(&net, &["--window", "inf"]),
@@ -258,11 +269,11 @@ fn cli_window_override_not_positive() {
     let net = write("window_zero", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "0"]),
-        &["command line", "--window", "> 0"],
+        &["'0' for '--window <WINDOW>'", "> 0"],
     );
     expect(
         &certify_fails(&net, &["--window", "-2.5"]),
-        &["command line", "--window", "> 0", "found -2.5"],
+        &["'-2.5' for '--window <WINDOW>'", "> 0", "found -2.5"],
     );
 }
 

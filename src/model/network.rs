@@ -414,8 +414,13 @@ pub fn check_window(
     check_window_at(net, window, file, field, None)
 }
 
-fn check_window_at(
-    net: &Network,
+/// The first check of [`check_window`], the one that needs no network: `T > 0` provably (the
+/// command line checks `--window` with it before any file is read).
+pub fn check_window_positive(window: &Decimal, file: &Path, field: &str) -> Result<(), InputError> {
+    check_window_positive_at(window, file, field, None)
+}
+
+fn check_window_positive_at(
     window: &Decimal,
     file: &Path,
     field: &str,
@@ -429,6 +434,17 @@ fn check_window_at(
             format!("the window must be > 0, found {}", window.nearest),
         ));
     }
+    Ok(())
+}
+
+fn check_window_at(
+    net: &Network,
+    window: &Decimal,
+    file: &Path,
+    field: &str,
+    line: Option<usize>,
+) -> Result<(), InputError> {
+    check_window_positive_at(window, file, field, line)?;
     let sig = &net.signals;
     let Some(t0) = sig.times.first() else {
         return Ok(());

@@ -82,17 +82,19 @@ pub fn parse_state(text: &str, n: usize, flag: &str) -> Result<Vec<f64>, InputEr
             ),
         ));
     }
-    cells
-        .iter()
+    state_values(text).map_err(|m| InputError::field(COMMAND_LINE, flag, None, m))
+}
+
+/// The values of a comma-separated list of finite numbers (`--x0`, `--y0`), or which one is
+/// not a finite number: the check of [`parse_state`] that needs no network (the command line
+/// makes it before any file is read).
+pub fn state_values(text: &str) -> Result<Vec<f64>, String> {
+    text.split(',')
+        .map(str::trim)
         .enumerate()
         .map(|(i, c)| match c.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(InputError::field(
-                COMMAND_LINE,
-                flag,
-                None,
-                format!("value {} `{c}` is not a finite number", i + 1),
-            )),
+            _ => Err(format!("value {} `{c}` is not a finite number", i + 1)),
         })
         .collect()
 }
