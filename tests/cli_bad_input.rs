@@ -127,7 +127,7 @@ fn cli_window_override_too_long() {
     let net = write("window_override", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "3.5"]),
-        &["command line", "--window", "longer than the horizon"],
+        &["pecert: --window: ", "longer than the horizon"],
     );
 }
 
@@ -149,12 +149,7 @@ fn cli_tree_override_unknown_edge() {
     let net = write("tree_unknown", NET, CSV);
     expect(
         &certify_fails(&net, &["--tree", "e1,e9,e3"]),
-        &[
-            "command line",
-            "--tree",
-            "unknown edge `e9`",
-            "e1, e2, e3, e4",
-        ],
+        &["pecert: --tree: ", "unknown edge `e9`", "e1, e2, e3, e4"],
     );
 }
 
@@ -163,7 +158,7 @@ fn cli_tree_override_too_few_edges() {
     let net = write("tree_short", NET, CSV);
     expect(
         &certify_fails(&net, &["--tree", "e1,e2"]),
-        &["command line", "--tree", "not a spanning tree", "3 edges"],
+        &["pecert: --tree: ", "not a spanning tree", "3 edges"],
     );
 }
 

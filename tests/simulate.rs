@@ -437,7 +437,7 @@ fn bad_arguments_are_exit_2_with_a_message() {
         ),
         (
             &["--x0", "1,2,3,4", "--y0", "1,2", "--until", "1"],
-            "`--y0`",
+            "pecert: --y0: expected 4 comma-separated values",
         ),
         (&["--x0", "1,2,3,4", "--until", "-1"], "must not be earlier"),
         (

@@ -1,7 +1,9 @@
 //! Input errors: which file, where in it, what was expected.
 
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use super::network::COMMAND_LINE;
 
 /// Where in a file an input error is.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -14,8 +16,10 @@ pub enum Location {
     Field { field: String, line: Option<usize> },
 }
 
-/// A refused input. Displayed as `file:line:col: message` or `file: field `x`: message`.
-/// Every bad input leads to one of these and exit code 2, never to a panic.
+/// A refused input. Displayed as `file:line:col: message` or `file: field `x`: message`; a
+/// value given on the command line (file [`COMMAND_LINE`]) as `--flag: message`, the flag
+/// standing where a file would. Every bad input leads to one of these and exit code 2, never
+/// to a panic.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct InputError {
     pub file: PathBuf,
@@ -131,6 +135,10 @@ impl fmt::Display for InputError {
                 line,
                 column: Some(c),
             } => write!(f, "{file}:{line}:{c}: {}", self.message),
+            // A command-line value: the flag is where it is (no file to name).
+            Location::Field { field, line: None } if self.file == Path::new(COMMAND_LINE) => {
+                write!(f, "{field}: {}", self.message)
+            }
             Location::Field { field, line: None } => {
                 write!(f, "{file}: field `{field}`: {}", self.message)
             }
@@ -166,6 +174,16 @@ mod tests {
             list_excerpt(many.iter().map(String::as_str)),
             "n1, n2, n3, n4, n5, n6, n7, n8, … (20 in all)"
         );
+    }
+
+    #[test]
+    fn a_command_line_value_is_named_by_its_flag() {
+        let e = InputError::field(COMMAND_LINE, "--window", None, "too long");
+        assert_eq!(e.to_string(), "--window: too long");
+        let e = InputError::field("net.toml", "certify.window", None, "too long");
+        assert_eq!(e.to_string(), "net.toml: field `certify.window`: too long");
+        let e = InputError::field("net.toml", "gain", Some(3), "not > 0");
+        assert_eq!(e.to_string(), "net.toml:3: field `gain`: not > 0");
     }
 
     #[test]

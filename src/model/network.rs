@@ -88,7 +88,9 @@ pub struct Network {
     pub inputs: Vec<InputFile>,
 }
 
-/// The file name used in errors about command-line overrides (`--gain`, `--window`, `--tree`).
+/// The file of errors about command-line values (`--gain`, `--window`, `--tree`, …): such an
+/// error names the flag as its field and is displayed `--flag: message` (see
+/// [`InputError`]'s `Display`).
 pub const COMMAND_LINE: &str = "command line";
 
 /// The largest relative band `signals.uncertainty`: `r = 1` already allows every weight from 0
