@@ -688,11 +688,24 @@ fn max_bytes(flag: Option<u64>) -> u64 {
     flag.unwrap_or(DEFAULT_MAX_INPUT_BYTES)
 }
 
+/// What `pecert check` found: the report (stdout), why each certificate that could not be
+/// checked could not (stderr), and the exit code.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// The report in the format asked for. The text report leaves out the certificates that
+    /// could not be checked; the JSON and JUnit reports hold them too (status `error`).
+    pub report: String,
+    /// One `FILE[:LINE[:COL]]: message` per certificate that could not be checked.
+    pub errors: Vec<String>,
+    /// The worst over the certificates (see [`check_as`]).
+    pub code: i32,
+}
+
 /// Runs `check` on each certificate under `policy` (the CLI confines the inputs a certificate
 /// names to the working directory's tree and `--allow-inputs`) and within `limits` (work
-/// beyond them is refused before it starts, exit 2); returns the text report and the exit
-/// code (see [`check_as`]).
-pub fn check(paths: &[PathBuf], policy: &InputPolicy, limits: &WorkLimits) -> (String, i32) {
+/// beyond them is refused before it starts, exit 2), with the text report (see
+/// [`check_as`]).
+pub fn check(paths: &[PathBuf], policy: &InputPolicy, limits: &WorkLimits) -> Checked {
     check_as(paths, policy, limits, CheckFormat::Text)
 }
 
@@ -704,15 +717,16 @@ pub fn check_as(
     policy: &InputPolicy,
     limits: &WorkLimits,
     format: CheckFormat,
-) -> (String, i32) {
+) -> Checked {
     let outcomes: Vec<_> = paths
         .iter()
         .map(|p| (p.clone(), check_certificate_with(p, policy, limits)))
         .collect();
-    (
-        crate::report::check::render(&outcomes, format),
-        crate::report::check::exit_code(&outcomes),
-    )
+    Checked {
+        report: crate::report::check::render(&outcomes, format),
+        errors: crate::report::check::errors(&outcomes),
+        code: crate::report::check::exit_code(&outcomes),
+    }
 }
 
 /// Options of `pecert simulate`.

@@ -291,9 +291,12 @@ fn main() -> ExitCode {
                             .unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
                         confinement: Some(confinement),
                     };
-                    let (text, code) = app::check_as(&certificates, &policy, &limits, format);
-                    print!("{text}");
-                    code
+                    let checked = app::check_as(&certificates, &policy, &limits, format);
+                    print!("{}", checked.report);
+                    for e in &checked.errors {
+                        eprintln!("pecert: {e}");
+                    }
+                    checked.code
                 }
                 Err(e) => {
                     eprintln!("pecert: {e}");

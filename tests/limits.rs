@@ -120,14 +120,16 @@ fn edit_json(path: &Path, edit: impl FnOnce(&mut Value)) {
     std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
 }
 
-/// `pecert check CERT extra…` must exit 2 naming every phrase (stdout carries the error).
+/// `pecert check CERT extra…` must exit 2 naming every phrase (stderr carries the error,
+/// stdout nothing).
 fn check_refused(cert: &Path, extra: &[&str], phrases: &[&str]) {
     let mut args = vec!["check", cert.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let (code, stdout, _) = run(&args);
-    assert_eq!(code, exit::BAD_INPUT, "stdout: {stdout}");
+    let (code, stdout, stderr) = run(&args);
+    assert_eq!(code, exit::BAD_INPUT, "stderr: {stderr}");
+    assert!(stdout.is_empty(), "stdout: {stdout}");
     for p in phrases {
-        assert!(stdout.contains(p), "expected {p:?} in: {stdout}");
+        assert!(stderr.contains(p), "expected {p:?} in: {stderr}");
     }
 }
 
@@ -142,14 +144,15 @@ fn checker_window_upper_1e308_no_panic() {
         v["assumptions"]["window"]["upper"] = json!(1.797e308)
     });
     // Library: exit 2, naming the JSON path and the magnitude limit.
-    let (text, code) = fast("check", || {
+    let checked = fast("check", || {
         app::check(
             std::slice::from_ref(&cert),
             &Default::default(),
             &Default::default(),
         )
     });
-    assert_eq!(code, exit::BAD_INPUT, "{text}");
+    let text = checked.errors.join("\n");
+    assert_eq!(checked.code, exit::BAD_INPUT, "{text}");
     assert!(
         text.contains("assumptions.window.upper") && text.contains("1e101"),
         "{text}"
@@ -166,12 +169,12 @@ fn checker_window_upper_1e308_no_panic() {
 fn checker_mu_window_start_1e308_no_panic() {
     let net = write("mu_start_1e308", true, "4", "", CSV);
     let cert = certificate(&net);
-    let (_, code) = app::check(
+    let checked = app::check(
         std::slice::from_ref(&cert),
         &Default::default(),
         &Default::default(),
     );
-    assert_eq!(code, exit::OK, "the unedited certificate holds");
+    assert_eq!(checked.code, exit::OK, "the unedited certificate holds");
     for (key, x) in [("mu1", 1.797e308), ("mu2", -1.797e308)] {
         edit_json(&cert, |v| v["pe"][key]["start"] = json!(x));
         check_refused(&cert, &[], &[&format!("pe.{key}.start"), "1e101"]);
@@ -383,12 +386,12 @@ fn certify_window_1e100_never_writes_null() {
     app::write_certificate(&out, &c).unwrap();
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(!text.contains(": null"), "{text}");
-    let (report, code) = app::check(
+    let checked = app::check(
         std::slice::from_ref(&out),
         &Default::default(),
         &Default::default(),
     );
-    assert_eq!(code, exit::OK, "{report}");
+    assert_eq!(checked.code, exit::OK, "{}", checked.report);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -63,15 +63,33 @@ fn unmet(r: &CheckReport) -> usize {
     r.requirements.iter().filter(|q| !q.met()).count()
 }
 
-/// The text report: per certificate its path, a line per claim and per requirement, and a
-/// summary (`ok: N claims, 0 refused`, with `; R requirements, U unmet` when the network file
-/// has requirements).
+/// Why each certificate that could not be checked could not, as `FILE[:LINE[:COL]]: message`
+/// (`pecert check` prints them on stderr, each after `pecert: `); an error in another file
+/// than the certificate (an input it names) ends with `(checking CERT)`.
+pub fn errors(outcomes: &[Outcome]) -> Vec<String> {
+    outcomes
+        .iter()
+        .filter_map(|(p, o)| {
+            let CheckError::Input(e) = o.as_ref().err()?;
+            Some(if e.file == *p {
+                e.to_string()
+            } else {
+                format!("{e} (checking {})", p.display())
+            })
+        })
+        .collect()
+}
+
+/// The text report: per certificate that could be checked its path, a line per claim and per
+/// requirement, and a summary (`ok: N claims, 0 refused`, with `; R requirements, U unmet`
+/// when the network file has requirements). A certificate that could not be checked has no
+/// lines here: its error is one of [`errors`].
 pub fn text(outcomes: &[Outcome]) -> String {
     let mut out = String::new();
     for (p, o) in outcomes {
-        let _ = writeln!(out, "{}", p.display());
         match o {
             Ok(report) => {
+                let _ = writeln!(out, "{}", p.display());
                 for r in &report.results {
                     let _ = writeln!(out, "  {r}");
                 }
@@ -95,9 +113,7 @@ pub fn text(outcomes: &[Outcome]) -> String {
                     refused(report)
                 );
             }
-            Err(e) => {
-                let _ = writeln!(out, "  error: {e}");
-            }
+            Err(_) => {}
         }
     }
     out
