@@ -245,7 +245,8 @@ fn main() -> ExitCode {
                         let v = &c.certificate.requirements;
                         let unmet = v.iter().filter(|v| !v.met).count();
                         eprintln!(
-                            "pecert: requirements of the network file not met: {unmet} of {}",
+                            "pecert: {}: requirements of the network file not met: {unmet} of {}",
+                            c.network.path.display(),
                             v.len()
                         );
                         exit::REFUSED
