@@ -1,5 +1,8 @@
 //! `pecert`: a thin command line over the library. Exit codes: 0 ok, 1 a claim refused, a
-//! requirement not met or an input changed, 2 bad input.
+//! requirement not met or an input changed, 2 bad input or a work limit (each subcommand's
+//! `--help` says what they mean for it). Every error goes to stderr: clap's `error: …` for a
+//! flag or a value it refuses (exit 2), else `pecert: FILE[:LINE[:COL]]: message`, with the
+//! flag as FILE for a value given on the command line (`pecert: --window: …`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,17 +14,69 @@ use pecert::bounds::selection::BoundName;
 use pecert::model::Decimal;
 use pecert::report::progress::{enabled, Spinner};
 
+/// The end of the top-level `--help`: the exit codes of every subcommand, and where errors go.
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  done; every claim checked holds and every requirement is met
+  1  a claim was refused, a requirement of the network file's [require] is not met (certify
+     still writes the certificate, with the verdicts), or an input changed since its
+     certificate was written (simulate: the simulation crossed an envelope)
+  2  bad input or a work limit, so nothing is certified (check: a certificate is not
+     checked): a file cannot be read or parsed, an argument is invalid, or the work asked
+     for is above a limit (--limit NAME=VALUE raises it)
+Each subcommand's --help says what they mean for it.
+
+Errors go to stderr: `error: …` (naming the flag) for a flag or a value refused as given,
+else `pecert: FILE[:LINE[:COL]]: message`, the flag standing for FILE when the value is
+one given on the command line (`pecert: --window: …`).";
+
+const CERTIFY_EXIT_CODES: &str = "\
+Exit codes:
+  0  done: what was proved is printed (and written with --out), and every requirement of the
+     network file's [require] is met
+  1  a requirement of [require] is not met; the certificate is still written (with --out),
+     with the verdicts
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or the certificate cannot be written; no
+     certificate is written (an existing --out file is left as it was)";
+
+const CHECK_EXIT_CODES: &str = "\
+Exit codes:
+  0  every claim of every certificate holds and every requirement of their network files is
+     met
+  1  a claim was refused, a requirement is not met, or an input changed since its
+     certificate was written (its SHA-256 differs)
+  2  a certificate cannot be checked: it or an input it names is unreadable, malformed, not a
+     regular file, above the size cap or outside the allowed folders, or checking it needs
+     work above a limit (--limit); or an argument is invalid. Its error goes to stderr (the
+     json and junit reports list it too)
+With several certificates the worst code wins (2 over 1 over 0).";
+
+const SIMULATE_EXIT_CODES: &str = "\
+Exit codes:
+  0  the exact simulation stayed under every certified envelope at every output time
+  1  the simulation crossed a certified envelope: a soundness bug, please report it
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or an output file cannot be written";
+
+const COMPARE_EXIT_CODES: &str = "\
+Exit codes:
+  0  done: every gain certified, the comparison printed (a rate not proved is shown as `-`;
+     the requirements of [require] are not judged)
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or the plot cannot be written";
+
+const FIXTURE_EXIT_CODES: &str = "\
+Exit codes:
+  0  the fixture's network.toml and weights.csv are written
+  2  they cannot be written, or an argument is invalid";
+
 #[derive(Parser)]
 #[command(
     name = "pecert",
     version,
     about = "Certified consensus convergence rates for time-varying networks",
-    after_help = "Exit codes:\n  0  done; every claim checked holds and every requirement is met\n  \
-                  1  a claim was refused, a requirement of the network file's [require] is not \
-                  met (certify still writes the certificate, with the verdicts), or an input \
-                  changed since its certificate was written (simulate: an envelope was \
-                  crossed)\n  2  bad input: a file cannot be read or parsed, or an argument is \
-                  invalid"
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -31,6 +86,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Prove the PE constants and rates of a network and write a certificate.
+    #[command(after_help = CERTIFY_EXIT_CODES)]
     Certify {
         /// The network file (network.toml).
         network: PathBuf,
@@ -80,6 +136,7 @@ enum Command {
     },
     /// Re-prove every claim of the certificates from their inputs, and judge the requirements
     /// of their network files.
+    #[command(after_help = CHECK_EXIT_CODES)]
     Check {
         /// Certificate files.
         #[arg(required = true)]
@@ -101,6 +158,7 @@ enum Command {
         format: CheckFormat,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
+    #[command(after_help = SIMULATE_EXIT_CODES)]
     Simulate {
         /// The network file (network.toml).
         network: PathBuf,
@@ -137,6 +195,7 @@ enum Command {
         max_input_bytes: Option<u64>,
     },
     /// Certify at several gains and compare every proved rate with the Floquet limit.
+    #[command(after_help = COMPARE_EXIT_CODES)]
     Compare {
         /// The network file (network.toml).
         network: PathBuf,
@@ -178,6 +237,7 @@ enum Command {
         max_input_bytes: Option<u64>,
     },
     /// Write a fixture's input files.
+    #[command(after_help = FIXTURE_EXIT_CODES)]
     Fixture {
         /// Which fixture.
         #[arg(value_enum)]

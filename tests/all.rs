@@ -12,6 +12,7 @@ mod chain;
 mod check_format;
 mod checker_independence;
 mod cli_bad_input;
+mod cli_conventions;
 mod compare;
 mod expm;
 mod fixture_paper;

@@ -1,10 +1,12 @@
 //! Bad inputs through the binary: `pecert certify NET.toml` exits with code 2 and prints the
-//! located error on stderr, never a panic.
+//! located error on stderr, never a panic: clap's `error: invalid value 'V' for '--flag <FLAG>'`
+//! for a value refused as given, else `pecert: FILE[:LINE[:COL]]: message` (`pecert: --flag:
+//! message` for a command-line value that the network refuses).
 
 use std::path::PathBuf;
 use std::process::Command;
 
-const NET: &str = r#"name = "square"
+pub(crate) const NET: &str = r#"name = "square"
 gain = 1.0
 nodes = ["a", "b", "c", "d"]
 edges = [["a", "b"], ["b", "c"], ["c", "d"], ["d", "a"]]
@@ -16,9 +18,11 @@ end = 3
 periodic = false
 "#;
 
-const CSV: &str = "t,e1,e2,e3,e4\n0,1,0,1,0\n1,0,1,0,1\n2,1,1,1,1\n";
+pub(crate) const CSV: &str = "t,e1,e2,e3,e4\n0,1,0,1,0\n1,0,1,0,1\n2,1,1,1,1\n";
 
-fn write(test: &str, net: &str, csv: &str) -> PathBuf {
+/// A fresh folder holding `network.toml` (`net`) and `w.csv` (`csv`); returns the network
+/// file's path.
+pub(crate) fn write(test: &str, net: &str, csv: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pecert-cli-bad-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
