@@ -1,5 +1,8 @@
 //! `pecert`: a thin command line over the library. Exit codes: 0 ok, 1 a claim refused, a
-//! requirement not met or an input changed, 2 bad input.
+//! requirement not met or an input changed, 2 bad input or a work limit (each subcommand's
+//! `--help` says what they mean for it). Every error goes to stderr: clap's `error: …` for a
+//! flag or a value it refuses (exit 2), else `pecert: FILE[:LINE[:COL]]: message`, with the
+//! flag as FILE for a value given on the command line (`pecert: --window: …`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,17 +14,69 @@ use pecert::bounds::selection::BoundName;
 use pecert::model::Decimal;
 use pecert::report::progress::{enabled, Spinner};
 
+/// The end of the top-level `--help`: the exit codes of every subcommand, and where errors go.
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  done; every claim checked holds and every requirement is met
+  1  a claim was refused, a requirement of the network file's [require] is not met (certify
+     still writes the certificate, with the verdicts), or an input changed since its
+     certificate was written (simulate: the simulation crossed an envelope)
+  2  bad input or a work limit, so nothing is certified (check: a certificate is not
+     checked): a file cannot be read or parsed, an argument is invalid, or the work asked
+     for is above a limit (--limit NAME=VALUE raises it)
+Each subcommand's --help says what they mean for it.
+
+Errors go to stderr: `error: …` (naming the flag) for a flag or a value refused as given,
+else `pecert: FILE[:LINE[:COL]]: message`, the flag standing for FILE when the value is
+one given on the command line (`pecert: --window: …`).";
+
+const CERTIFY_EXIT_CODES: &str = "\
+Exit codes:
+  0  done: what was proved is printed (and written with --out), and every requirement of the
+     network file's [require] is met
+  1  a requirement of [require] is not met; the certificate is still written (with --out),
+     with the verdicts
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or the certificate cannot be written; no
+     certificate is written (an existing --out file is left as it was)";
+
+const CHECK_EXIT_CODES: &str = "\
+Exit codes:
+  0  every claim of every certificate holds and every requirement of their network files is
+     met
+  1  a claim was refused, a requirement is not met, or an input changed since its
+     certificate was written (its SHA-256 differs)
+  2  a certificate cannot be checked: it or an input it names is unreadable, malformed, not a
+     regular file, above the size cap or outside the allowed folders, or checking it needs
+     work above a limit (--limit); or an argument is invalid. Its error goes to stderr (the
+     json and junit reports list it too)
+With several certificates the worst code wins (2 over 1 over 0).";
+
+const SIMULATE_EXIT_CODES: &str = "\
+Exit codes:
+  0  the exact simulation stayed under every certified envelope at every output time
+  1  the simulation crossed a certified envelope: a soundness bug, please report it
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or an output file cannot be written";
+
+const COMPARE_EXIT_CODES: &str = "\
+Exit codes:
+  0  done: every gain certified, the comparison printed (a rate not proved is shown as `-`;
+     the requirements of [require] are not judged)
+  2  bad input or a work limit: a file cannot be read or parsed, an argument is invalid, the
+     work asked for is above a limit (--limit), or the plot cannot be written";
+
+const FIXTURE_EXIT_CODES: &str = "\
+Exit codes:
+  0  the fixture's network.toml and weights.csv are written
+  2  they cannot be written, or an argument is invalid";
+
 #[derive(Parser)]
 #[command(
     name = "pecert",
     version,
     about = "Certified consensus convergence rates for time-varying networks",
-    after_help = "Exit codes:\n  0  done; every claim checked holds and every requirement is met\n  \
-                  1  a claim was refused, a requirement of the network file's [require] is not \
-                  met (certify still writes the certificate, with the verdicts), or an input \
-                  changed since its certificate was written (simulate: an envelope was \
-                  crossed)\n  2  bad input: a file cannot be read or parsed, or an argument is \
-                  invalid"
+    after_help = EXIT_CODES
 )]
 struct Cli {
     #[command(subcommand)]
@@ -31,15 +86,16 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Prove the PE constants and rates of a network and write a certificate.
+    #[command(after_help = CERTIFY_EXIT_CODES)]
     Certify {
         /// The network file (network.toml).
         network: PathBuf,
         /// Gain k (overrides the network file).
         // Negative numbers are values, so `--gain -1` reaches our own "> 0" check.
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::gain)]
         gain: Option<String>,
         /// Window length T (overrides [certify] window).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::window)]
         window: Option<String>,
         /// Spanning tree edges, comma-separated (overrides [certify] tree).
         #[arg(long, value_delimiter = ',')]
@@ -58,7 +114,7 @@ enum Command {
         bounds: Option<Vec<BoundName>>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress spinner.
         #[arg(long, short)]
@@ -80,6 +136,7 @@ enum Command {
     },
     /// Re-prove every claim of the certificates from their inputs, and judge the requirements
     /// of their network files.
+    #[command(after_help = CHECK_EXIT_CODES)]
     Check {
         /// Certificate files.
         #[arg(required = true)]
@@ -93,7 +150,7 @@ enum Command {
         max_input_bytes: Option<u64>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// The report: text (a line per claim and per requirement), json (one object with a
         /// `version`), or junit (JUnit XML: a test case per claim and per requirement).
@@ -101,20 +158,21 @@ enum Command {
         format: CheckFormat,
     },
     /// Propagate the held dynamics exactly and check them against every certified envelope.
+    #[command(after_help = SIMULATE_EXIT_CODES)]
     Simulate {
         /// The network file (network.toml).
         network: PathBuf,
         /// Initial state, one value per agent, comma-separated (e.g. `--x0 0.1,0.1,0.77,0.8`).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::state)]
         x0: String,
         /// Initial second coordinates, for 2-D positions (each coordinate evolves alike).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::state)]
         y0: Option<String>,
         /// Simulate until this time (at most t_N for a finite horizon).
-        #[arg(long, allow_hyphen_values = true)]
+        #[arg(long, allow_hyphen_values = true, value_parser = app::args::until)]
         until: String,
         /// Gain k (overrides the network file).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::gain)]
         gain: Option<String>,
         /// Write an SVG plot: the agents, and the norms under every certified envelope.
         #[arg(long)]
@@ -127,7 +185,7 @@ enum Command {
         json: bool,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
@@ -137,14 +195,20 @@ enum Command {
         max_input_bytes: Option<u64>,
     },
     /// Certify at several gains and compare every proved rate with the Floquet limit.
+    #[command(after_help = COMPARE_EXIT_CODES)]
     Compare {
         /// The network file (network.toml).
         network: PathBuf,
         /// Gains k, comma-separated.
-        #[arg(long, allow_hyphen_values = true, default_value = app::DEFAULT_GAINS)]
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            default_value = app::DEFAULT_GAINS,
+            value_parser = app::args::gains
+        )]
         gains: String,
         /// Window length T (overrides [certify] window).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = app::args::window)]
         window: Option<String>,
         /// Write an SVG plot: rate versus k on log–log axes, one line per bound.
         #[arg(long)]
@@ -163,7 +227,7 @@ enum Command {
         bounds: Option<Vec<BoundName>>,
         /// Raise (or lower) a work limit, e.g. `--limit grid_windows=100000` (repeatable;
         /// the limits and their defaults are listed in the README).
-        #[arg(long = "limit", value_name = "NAME=VALUE")]
+        #[arg(long = "limit", value_name = "NAME=VALUE", value_parser = app::args::limit)]
         limit: Vec<String>,
         /// No progress bar.
         #[arg(long, short)]
@@ -173,6 +237,7 @@ enum Command {
         max_input_bytes: Option<u64>,
     },
     /// Write a fixture's input files.
+    #[command(after_help = FIXTURE_EXIT_CODES)]
     Fixture {
         /// Which fixture.
         #[arg(value_enum)]
@@ -240,7 +305,8 @@ fn main() -> ExitCode {
                         let v = &c.certificate.requirements;
                         let unmet = v.iter().filter(|v| !v.met).count();
                         eprintln!(
-                            "pecert: requirements of the network file not met: {unmet} of {}",
+                            "pecert: {}: requirements of the network file not met: {unmet} of {}",
+                            c.network.path.display(),
                             v.len()
                         );
                         exit::REFUSED
@@ -286,9 +352,12 @@ fn main() -> ExitCode {
                             .unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
                         confinement: Some(confinement),
                     };
-                    let (text, code) = app::check_as(&certificates, &policy, &limits, format);
-                    print!("{text}");
-                    code
+                    let checked = app::check_as(&certificates, &policy, &limits, format);
+                    print!("{}", checked.report);
+                    for e in &checked.errors {
+                        eprintln!("pecert: {e}");
+                    }
+                    checked.code
                 }
                 Err(e) => {
                     eprintln!("pecert: {e}");

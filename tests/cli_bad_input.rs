@@ -1,10 +1,12 @@
 //! Bad inputs through the binary: `pecert certify NET.toml` exits with code 2 and prints the
-//! located error on stderr, never a panic.
+//! located error on stderr, never a panic: clap's `error: invalid value 'V' for '--flag <FLAG>'`
+//! for a value refused as given, else `pecert: FILE[:LINE[:COL]]: message` (`pecert: --flag:
+//! message` for a command-line value that the network refuses).
 
 use std::path::PathBuf;
 use std::process::Command;
 
-const NET: &str = r#"name = "square"
+pub(crate) const NET: &str = r#"name = "square"
 gain = 1.0
 nodes = ["a", "b", "c", "d"]
 edges = [["a", "b"], ["b", "c"], ["c", "d"], ["d", "a"]]
@@ -16,9 +18,11 @@ end = 3
 periodic = false
 "#;
 
-const CSV: &str = "t,e1,e2,e3,e4\n0,1,0,1,0\n1,0,1,0,1\n2,1,1,1,1\n";
+pub(crate) const CSV: &str = "t,e1,e2,e3,e4\n0,1,0,1,0\n1,0,1,0,1\n2,1,1,1,1\n";
 
-fn write(test: &str, net: &str, csv: &str) -> PathBuf {
+/// A fresh folder holding `network.toml` (`net`) and `w.csv` (`csv`); returns the network
+/// file's path.
+pub(crate) fn write(test: &str, net: &str, csv: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pecert-cli-bad-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -40,6 +44,11 @@ fn certify_fails(net: &PathBuf, extra: &[&str]) -> String {
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
     assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.is_empty(),
+        "an error prints nothing on stdout: {stdout}"
+    );
     stderr
 }
 
@@ -113,7 +122,7 @@ fn cli_gain_override_not_positive() {
     let net = write("gain_override", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "0"]),
-        &["command line", "--gain", "> 0"],
+        &["error: invalid value '0' for '--gain <GAIN>'", "> 0"],
     );
 }
 
@@ -122,7 +131,7 @@ fn cli_window_override_too_long() {
     let net = write("window_override", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "3.5"]),
-        &["command line", "--window", "longer than the horizon"],
+        &["pecert: --window: ", "longer than the horizon"],
     );
 }
 
@@ -144,12 +153,7 @@ fn cli_tree_override_unknown_edge() {
     let net = write("tree_unknown", NET, CSV);
     expect(
         &certify_fails(&net, &["--tree", "e1,e9,e3"]),
-        &[
-            "command line",
-            "--tree",
-            "unknown edge `e9`",
-            "e1, e2, e3, e4",
-        ],
+        &["pecert: --tree: ", "unknown edge `e9`", "e1, e2, e3, e4"],
     );
 }
 
@@ -158,7 +162,7 @@ fn cli_tree_override_too_few_edges() {
     let net = write("tree_short", NET, CSV);
     expect(
         &certify_fails(&net, &["--tree", "e1,e2"]),
-        &["command line", "--tree", "not a spanning tree", "3 edges"],
+        &["pecert: --tree: ", "not a spanning tree", "3 edges"],
     );
 }
 
@@ -205,7 +209,10 @@ fn cli_gain_override_not_a_number() {
     let net = write("gain_text", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "abc"]),
-        &["command line", "--gain", "`abc` is not a decimal number"],
+        &[
+            "error: invalid value 'abc' for '--gain <GAIN>'",
+            "`abc` is not a decimal number",
+        ],
     );
     expect(
         &certify_fails(&net, &["--gain", "1.5x"]),
@@ -222,7 +229,7 @@ fn cli_gain_override_not_finite() {
     let net = write("gain_huge", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "1e400"]),
-        &["command line", "--gain", "not a finite number"],
+        &["'--gain <GAIN>'", "not a finite number"],
     );
 }
 
@@ -232,7 +239,7 @@ fn cli_gain_override_negative() {
     let net = write("gain_negative", NET, CSV);
     expect(
         &certify_fails(&net, &["--gain", "-1"]),
-        &["command line", "--gain", "> 0", "found -1"],
+        &["'-1' for '--gain <GAIN>'", "> 0", "found -1"],
     );
 }
 
@@ -241,7 +248,10 @@ fn cli_window_override_not_a_number() {
     let net = write("window_text", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "two"]),
-        &["command line", "--window", "`two` is not a decimal number"],
+        &[
+            "'two' for '--window <WINDOW>'",
+            "`two` is not a decimal number",
+        ],
     );
     expect(
         &certify_fails(&net, &["--window", "inf"]),
@@ -258,11 +268,11 @@ fn cli_window_override_not_positive() {
     let net = write("window_zero", NET, CSV);
     expect(
         &certify_fails(&net, &["--window", "0"]),
-        &["command line", "--window", "> 0"],
+        &["'0' for '--window <WINDOW>'", "> 0"],
     );
     expect(
         &certify_fails(&net, &["--window", "-2.5"]),
-        &["command line", "--window", "> 0", "found -2.5"],
+        &["'-2.5' for '--window <WINDOW>'", "> 0", "found -2.5"],
     );
 }
 
