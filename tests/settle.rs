@@ -261,6 +261,67 @@ fn paper_fixture_settling_times_within_two_percent_at_k_1_and_50() {
     }
 }
 
+/// The finite-log fixture as a test network (its CSV read directly; edges as its network
+/// file lists them: the ring s1 … s6, then s1-s4, s2-s5, s3-s6).
+fn finite_log_net(gain: f64) -> Net {
+    let csv = std::fs::read_to_string("fixtures/finite-log/weights.csv").unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    Net {
+        n: 6,
+        edges: vec![
+            (0, 1),
+            (1, 2),
+            (2, 3),
+            (3, 4),
+            (4, 5),
+            (5, 0),
+            (0, 3),
+            (1, 4),
+            (2, 5),
+        ],
+        times: rows.iter().map(|r| r[0]).collect(),
+        end: 29.048,
+        w: rows.iter().map(|r| r[1..].to_vec()).collect(),
+        periodic: false,
+        gain,
+        window: None,
+    }
+}
+
+/// At k = 50 a single hold of the log contracts by up to e⁻³⁰: the search's float filter
+/// must still see settled windows (it once lost them to rounding along 1 and to subnormal
+/// centring, and claimed only the horizon).
+#[test]
+fn finite_log_settling_times_within_two_percent_at_k_50() {
+    let dir = temp("settle-finite-log-50");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("c.json");
+    certify_settle(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/finite-log/network.toml"),
+        &out,
+        &["--gain", "50"],
+        "finite-log k = 50",
+    );
+    let net = finite_log_net(50.0);
+    let mut compared = 0;
+    for (eps, lower, upper) in claims(&out) {
+        let t = tstar(&net, eps, 32, 1, 1).expect("a finite horizon");
+        assert!(upper >= t - 0.2 / 32.0, "ε = {eps}: {upper} < {t}");
+        assert!(upper <= 1.02 * t, "ε = {eps}: {upper} vs the float T* {t}");
+        assert!(
+            lower > 0.0 && upper <= 1.02 * lower,
+            "ε = {eps}: [{lower}, {upper}]"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 4);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn layout(tag: &str) -> PathBuf {
     crate::common::paper_layout(&format!("settle-tamper-{tag}"), true)
 }

@@ -221,7 +221,7 @@ fn slack(phi: &crate::rigor::mr::NonNegMr) -> f64 {
     4.0 * (phi.rel + phi.abs * phi.rows() as f64)
 }
 
-/// False when a few steps of power iteration on `(MP)ᵀ(MP)` (`M` the float product of the
+/// False when a few steps of power iteration on `(PMP)ᵀ(PMP)` (`M` the float product of the
 /// window, `P = I − 11ᵀ/n`; matrix–vector products only) already show a Rayleigh quotient
 /// above `target²`: the window surely (in floats) does not settle, and no `n³` work is spent
 /// on it. True otherwise (the caller then estimates the norm in full). `v` is the warm start.
@@ -235,18 +235,32 @@ fn maybe_below(
         x.add_scalar_mut(-mean);
     };
     for _ in 0..3 {
+        // Scale by the largest entry before centring: on a strongly contracting window `v`
+        // is tiny, and centring subnormal numbers loses the cancellation (the vector left
+        // is not ⊥ 1, and its norm is then not the window's).
+        let amax = v.amax();
+        if !(amax > 0.0 && amax.is_finite()) {
+            return true;
+        }
+        *v /= amax;
         centre(v);
         let norm = v.norm();
         if !(norm > 0.0 && norm.is_finite()) {
             return true;
         }
         *v /= norm;
-        let w = sl.apply_mid(v, false);
+        // Centred too: the float product's column sums are 1 only to rounding, and the
+        // part of `Mv` along 1 that this leaks would dominate below ‖M‖ ≈ 1e-16.
+        let mut w = sl.apply_mid(v, false);
+        centre(&mut w);
         let r = w.norm_squared();
         if r > target * target {
             return false;
         }
-        *v = sl.apply_mid(&w, true);
+        if !(r > 0.0) {
+            return true;
+        }
+        *v = sl.apply_mid(&(w / r.sqrt()), true);
     }
     true
 }
