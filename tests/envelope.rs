@@ -117,6 +117,23 @@ fn compare(net: &Net, tag: &str) -> usize {
         }
         compared += 1;
     }
+    // The rate the steps imply, at lags up to twice the last step (past it, the last step
+    // repeats), wherever the float reference resolves the bound.
+    let rate = env.rate.expect("a rate from the steps");
+    let last = env.points.last().unwrap().tau;
+    for i in 1..=40 {
+        let theta = 2.0 * last * i as f64 / 40.0;
+        let bound = rate.constant * (-rate.rate * theta).exp();
+        if bound < FLOAT_FLOOR {
+            break;
+        }
+        if let Some(w) = worst_over_samples(net, theta) {
+            assert!(
+                w <= bound * (1.0 + 1e-6),
+                "{tag}: C·exp(−rθ) = {bound:e} at θ = {theta} but a sample start gives {w:e}"
+            );
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
     compared
 }
@@ -187,12 +204,15 @@ fn composite(v: &Value) -> usize {
 #[test]
 fn the_checked_in_envelope_holds_and_weakened_still_holds() {
     assert_eq!(verdict("plain", |_| {}), Ok(None));
-    // Every factor raised (still decreasing), every tau raised (still increasing).
+    // Every factor raised (still decreasing), every tau raised (still increasing), and the
+    // rate they imply weakened to match.
     let weaker = verdict("weaker", |v| {
         for p in v["envelope"]["points"].as_array_mut().unwrap() {
             scale(&mut p["factor"], 1.0 + 1e-3);
             scale(&mut p["tau"], 1.0 + 1e-3);
         }
+        scale(&mut v["envelope"]["rate"]["rate"], 0.99);
+        scale(&mut v["envelope"]["rate"]["constant"], 1.01);
     });
     assert_eq!(weaker, Ok(None));
 }
@@ -259,6 +279,58 @@ fn a_cut_or_misattributed_step_is_refused() {
         },
         "statement",
     );
+}
+
+#[test]
+fn a_raised_envelope_rate_is_refused_and_a_weakened_one_holds() {
+    let raised = verdict("rate-up", |v| {
+        scale(&mut v["envelope"]["rate"]["rate"], 1.01);
+    });
+    assert!(
+        raised
+            .as_ref()
+            .is_ok_and(|r| r.as_deref().is_some_and(|r| r.contains("rate:"))),
+        "{raised:?}"
+    );
+    let cut = verdict("constant-cut", |v| {
+        scale(&mut v["envelope"]["rate"]["constant"], 0.99);
+    });
+    assert!(
+        cut.as_ref()
+            .is_ok_and(|r| r.as_deref().is_some_and(|r| r.contains("rate:"))),
+        "{cut:?}"
+    );
+    let weaker = verdict("rate-weaker", |v| {
+        scale(&mut v["envelope"]["rate"]["rate"], 0.9);
+        scale(&mut v["envelope"]["rate"]["constant"], 1.1);
+    });
+    assert_eq!(weaker, Ok(None));
+}
+
+/// On the finite log at high gain the grid-window contraction is past the precision floor and
+/// not proved, while the envelope's rate is, with a modest constant: it rests on settling
+/// times, which compose below any single product's width.
+#[test]
+fn the_finite_log_at_high_gain_gets_a_rate_from_the_envelope() {
+    let network = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/finite-log/network.toml");
+    for gain in [20.0, 50.0] {
+        let c = pecert::app::certify(&pecert::app::CertifyArgs {
+            network: network.clone(),
+            gain: Some(format!("{gain}")),
+            ..Default::default()
+        })
+        .unwrap();
+        let cert = &c.certificate;
+        assert!(cert.rates.contraction.is_none(), "k = {gain}");
+        let env = cert.envelope.as_ref().expect("an envelope");
+        let rate = env.rate.expect("a rate from the envelope");
+        let gramian = cert.rates.gramian.as_ref().unwrap().lower;
+        assert!(
+            rate.rate > 100.0 * gramian,
+            "k = {gain}: {rate:?} vs {gramian}"
+        );
+        assert!(rate.constant <= 1e3 * (1.0 + 1e-9), "k = {gain}: {rate:?}");
+    }
 }
 
 #[test]

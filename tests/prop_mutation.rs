@@ -506,13 +506,33 @@ fn numeric_rule(c: &str, raw: &str) -> (Expect, Expect, &'static str) {
         // re-derive the numbers), so a weaker claim (a larger ε, a longer time.upper, a
         // shorter time.lower) holds, and a stronger one is accepted only where it is still
         // proved — the proofs keep some slack (docs/certificate-v1.md §3.11).
-        "/settle/*/eps" => (Either, Accept, "settle ε: larger is weaker"),
+        // A larger ε weakens the upper end but strengthens the lower end (‖Φ‖ > ε) and every
+        // envelope step built on it (factor ≥ Π ε^m).
+        "/settle/*/eps" => (
+            Either,
+            Either,
+            "settle ε: larger weakens the upper end only",
+        ),
         "/settle/*/time/upper" => (Either, Accept, "settle time: longer is weaker"),
         "/settle/*/time/lower" => (Accept, Either, "settle lower end: shorter is weaker"),
         // The grid and the lower witness: another grid or window is re-proved as given.
         "/settle/*/witness/substeps" | "/settle/*/witness/below/*" => {
             (Either, Either, "settle witness")
         }
+        // Envelope steps are written at the enclosures' upper ends (tau = sup Σ m·U, factor =
+        // sup Π ε^m): an earlier step or a smaller factor is refused; a later step or a larger
+        // factor is weaker, but the rate rests on the steps (and the order must stay strict),
+        // so either verdict may be right there.
+        "/envelope/points/*/tau" | "/envelope/points/*/factor" => (
+            Refuse,
+            Either,
+            "envelope step: earlier or smaller is stronger",
+        ),
+        "/envelope/points/*/from/*/*" => (Either, Either, "envelope composition witness"),
+        // The rate is written a hair below the last step's own and the constant a hair above
+        // the least the steps allow: small moves either way may still be proved.
+        "/envelope/rate/rate" => (Either, Either, "envelope rate"),
+        "/envelope/rate/constant" => (Either, Accept, "envelope constant: larger is weaker"),
         // Witness numbers (γ, ρ, c₁, c₂, P, chain breaks/metrics/ρ_j, window counts): the
         // rate and constant are re-derived from them, so any change is refused (a changed
         // ρ or c moves the derived enclosure outside the claimed one; a changed count or

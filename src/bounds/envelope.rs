@@ -7,7 +7,7 @@
 //! only when its factor is below every earlier one. The numbers written are the enclosures'
 //! upper ends from [`composed`], so every point passes the checker's test.
 
-use crate::rigor::envelope::{composed, MAX_POINTS};
+use crate::rigor::envelope::{composed, verify_rate, MAX_POINTS};
 
 /// Most compositions enumerated.
 const MAX_NODES: usize = 200_000;
@@ -64,6 +64,31 @@ pub fn envelope_points(levels: &[(f64, f64)], tau_max: f64) -> Vec<Point> {
         front.push((tau, factor, from));
     }
     thin(front, POINTS.min(MAX_POINTS))
+}
+
+/// The rate the points imply ([`verify_rate`]): the last point's own, `r = −ln f_L/τ_L` (a
+/// hair below, so that it repeats provably), with the smallest `C` the steps before it allow
+/// (rounded up); confirmed by the checker's test, else `None`.
+pub fn envelope_rate(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let &(tau_last, f_last) = points.last()?;
+    let mut r = -f_last.ln() / tau_last * (1.0 - 1e-9);
+    if !(r > 0.0 && r.is_finite()) {
+        return None;
+    }
+    for _ in 0..4 {
+        let mut prev = 0.0f64;
+        let mut k = 0.0f64;
+        for &(tau, f) in points {
+            k = k.max(prev + r * tau);
+            prev = f.ln();
+        }
+        let c = (k.exp() * (1.0 + 1e-9)).max(1.0);
+        if verify_rate(points, r, c).is_ok() {
+            return Some((r, c));
+        }
+        r *= 1.0 - 1e-6;
+    }
+    None
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -17,7 +17,7 @@ use crate::model::{self, InputError, InputPolicy, Network, TreeCoords, WorkLimit
 use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use crate::rigor::chain::verify_chain_with;
 use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
-use crate::rigor::envelope::{verify_point, MAX_FROM, MAX_POINTS};
+use crate::rigor::envelope::{verify_point, verify_rate, MAX_FROM, MAX_POINTS};
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
@@ -543,12 +543,18 @@ pub fn check_certificate_with(
 
     if let Some(env) = &cert.envelope {
         let refusal = envelope_refusal(env, &cert.settle, &c.settle).or_else(|| {
-            words_refusal(&env.statement, &statements::envelope(periodic))
-                .map(|r| format!("statement: {r}"))
+            words_refusal(
+                &env.statement,
+                &statements::envelope(periodic, env.rate.is_some()),
+            )
+            .map(|r| format!("statement: {r}"))
+        });
+        let rate = env.rate.map_or(String::new(), |r| {
+            format!(", rate ≥ {} with constant ≤ {}", r.rate, r.constant)
         });
         c.push(
             format!(
-                "envelope: E(τ) at {} points, composed from the settle claims",
+                "envelope: E(τ) at {} points, composed from the settle claims{rate}",
                 env.points.len()
             ),
             refusal,
@@ -660,6 +666,12 @@ fn envelope_refusal(env: &EnvelopeClaim, settle: &[SettleClaim], held: &[usize])
         }
         if let Err(e) = verify_point(&levels, p.tau, p.factor, &p.from) {
             return Some(format!("{at}: {e}"));
+        }
+    }
+    if let Some(r) = env.rate {
+        let steps: Vec<(f64, f64)> = env.points.iter().map(|p| (p.tau, p.factor)).collect();
+        if let Err(e) = verify_rate(&steps, r.rate, r.constant) {
+            return Some(format!("rate: {e}"));
         }
     }
     None

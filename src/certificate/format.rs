@@ -320,6 +320,18 @@ pub struct EnvelopeClaim {
     pub statement: String,
     /// `tau` strictly increasing, `factor` strictly decreasing.
     pub points: Vec<EnvelopePoint>,
+    /// The exponential bound the points imply, when one with a positive rate is claimed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<EnvelopeRate>,
+}
+
+/// `envelope.rate`: `‖δ(s + θ)‖₂ ≤ constant·exp(−rate·θ)·‖δ(s)‖₂` for the same starts as the
+/// envelope, proved from its points (`rigor::envelope::verify_rate`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvelopeRate {
+    pub rate: f64,
+    pub constant: f64,
 }
 
 /// One step of an [`EnvelopeClaim`]: `E(θ) ≤ factor` for `θ ≥ tau`, because

@@ -104,18 +104,26 @@ pub fn settle(i: usize, periodic: bool, has_lower: bool) -> String {
 }
 
 /// `envelope.statement`: the step envelope composed from the settle claims.
-pub fn envelope(periodic: bool) -> String {
+pub fn envelope(periodic: bool, has_rate: bool) -> String {
     let times = if periodic {
         "all real s and θ ≥ 0"
     } else {
         "all t_0 ≤ s ≤ s + θ ≤ t_N"
     };
-    format!(
+    let mut text = format!(
         "‖δ(s + θ)‖₂ ≤ E(θ)·‖δ(s)‖₂ for {times}, where E(θ) is the least factor of the points \
          with tau ≤ θ (1 before the first) and δ = x − mean(x)·1 the disagreement; each point \
          composes settle claims: tau ≥ Σ m·settle[i].time.upper and factor ≥ Π settle[i].eps^m \
          over its from = [[i, m], …]"
-    )
+    );
+    if has_rate {
+        text.push_str(
+            "; hence ‖δ(s + θ)‖₂ ≤ C·exp(−r·θ)·‖δ(s)‖₂ for the same s and θ, r = envelope.rate.rate \
+             and C = envelope.rate.constant (E(θ)·exp(rθ) ≤ C up to the last point, which \
+             repeats: factor·exp(r·tau) ≤ 1)",
+        );
+    }
+    text
 }
 
 /// The note written when a breakpoint window is exactly not persistently exciting.

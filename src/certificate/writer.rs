@@ -5,7 +5,7 @@ use std::path::{Component, Path, PathBuf};
 use crate::model::read::normalize;
 
 use crate::app::Optimized;
-use crate::bounds::envelope::envelope_points;
+use crate::bounds::envelope::{envelope_points, envelope_rate};
 use crate::bounds::paper_best::PaperBest;
 use crate::bounds::selection::{BoundName, BoundSet};
 use crate::bounds::settle::SettleTime;
@@ -15,9 +15,10 @@ use crate::model::Network;
 
 use super::format::{
     Assumptions, BottleneckReport, Bound, BoundsRecord, Certificate, ContractionWitness,
-    EnvelopeClaim, EnvelopePoint, Estimate, GramianWitness, InputRef, LambdaClaims, Limits,
-    Mu1Report, OptimizerReport, PaperBestWitness, PeClaims, RateClaim, RateClaims, SettleClaim,
-    SettleWitness, SolverRunRecord, SolverSettingsRecord, Witness, WitnessedBound, SCHEMA,
+    EnvelopeClaim, EnvelopePoint, EnvelopeRate, Estimate, GramianWitness, InputRef, LambdaClaims,
+    Limits, Mu1Report, OptimizerReport, PaperBestWitness, PeClaims, RateClaim, RateClaims,
+    SettleClaim, SettleWitness, SolverRunRecord, SolverSettingsRecord, Witness, WitnessedBound,
+    SCHEMA,
 };
 use super::{requirements, statements};
 
@@ -293,9 +294,12 @@ fn envelope_claim(settle: &[SettleClaim], net: &Network) -> Option<EnvelopeClaim
         .into_iter()
         .map(|(tau, factor, from)| EnvelopePoint { tau, factor, from })
         .collect();
+    let steps: Vec<(f64, f64)> = points.iter().map(|p| (p.tau, p.factor)).collect();
+    let rate = envelope_rate(&steps).map(|(rate, constant)| EnvelopeRate { rate, constant });
     (!points.is_empty()).then(|| EnvelopeClaim {
-        statement: statements::envelope(net.signals.periodic),
+        statement: statements::envelope(net.signals.periodic, rate.is_some()),
         points,
+        rate,
     })
 }
 

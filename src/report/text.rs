@@ -254,6 +254,19 @@ pub fn certify_text(c: &Certified) -> String {
             super::compare::fmt_up(last.factor, 4),
             super::compare::fmt_up(last.tau, 4)
         );
+        if let Some(r) = env.rate {
+            // ‖δ(s + θ)‖₂ ≤ C·e^{−rθ}·‖δ(s)‖₂, from the steps alone (no grid-window constant).
+            let _ = writeln!(
+                o,
+                "{:<13} {:>16} {:>16} {:>12}",
+                "envelope rate",
+                sig_down(r.rate),
+                sig_up(r.constant),
+                c.transitions
+                    .floquet
+                    .map_or("-".to_string(), |f| format!("{:.3e}", r.rate / f))
+            );
+        }
     }
     // Every "not proved" says why: which inequality failed, with the float numbers.
     let mut why: Vec<(&str, String)> = Vec::new();

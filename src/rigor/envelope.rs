@@ -16,9 +16,20 @@
 //! `‖δ(s + θ)‖ ≤ Π_k ε_{i(k)} ‖δ(s)‖ = Π_i ε_i^{m_i} ‖δ(s)‖ ≤ f‖δ(s)‖` when
 //! `f ≥ Π_i ε_i^{m_i}`. ([`composed`] encloses both sums and products in interval arithmetic:
 //! the comparisons are exact.)
+//!
+//! **Rate** ([`verify_rate`]). Let `E*(θ)` be the supremum of `‖Φ(s + θ, s)‖₂` on `1⊥` over
+//! the admissible starts; the points give `E*(θ) ≤ E(θ)`, and `E*` is submultiplicative,
+//! `E*(a + b) ≤ E*(a)E*(b)` (the intermediate time `s + a` lies in `[s, s + a + b]`, so inside
+//! the horizon). With the points `(τ_j, f_j)`, `j = 0 … L`, `f_{−1} = 1`, suppose
+//! (i) `ln f_L + rτ_L ≤ 0` and (ii) `ln f_{j−1} + rτ_j ≤ ln C` for `j = 0 … L`. For
+//! `θ ∈ [τ_{j−1}, τ_j)` (`τ_{−1} = 0`), `E*(θ)e^{rθ} ≤ f_{j−1}e^{rτ_j} ≤ C` by (ii). For
+//! `θ = mτ_L + θ′`, `0 ≤ θ′ < τ_L`: `E*(θ) ≤ f_L^m E*(θ′) ≤ (f_L e^{rτ_L})^m C e^{−rθ} ≤
+//! C e^{−rθ}` by (i). Hence `‖δ(s + θ)‖₂ ≤ C e^{−rθ}‖δ(s)‖₂` for every admissible `s`, `θ`.
+//! Both conditions are decided in interval arithmetic with [`ln`] of the floats.
 
 use inari::Interval;
 
+use super::log::ln;
 use super::scalar::point;
 
 /// Most points an envelope may have (the checker refuses more as bad input).
@@ -106,6 +117,47 @@ pub fn verify_point(
     Ok(())
 }
 
+/// Proves the rate `r` with the constant `C` from the envelope's points `(τ_j, f_j)` (module
+/// doc, "Rate"): `Err` says which condition fails.
+pub fn verify_rate(points: &[(f64, f64)], r: f64, c: f64) -> Result<(), String> {
+    let Some(&(tau_last, f_last)) = points.last() else {
+        return Err("no points".into());
+    };
+    if !(r > 0.0 && r.is_finite()) {
+        return Err(format!("rate {r} is not positive and finite"));
+    }
+    if !(c >= 1.0 && c.is_finite()) {
+        return Err(format!("constant {c} is not finite and ≥ 1"));
+    }
+    if points
+        .iter()
+        .any(|&(t, f)| !(t >= 0.0 && t.is_finite() && f > 0.0 && f <= 1.0))
+    {
+        return Err("a point is not 0 ≤ tau < ∞, 0 < factor ≤ 1".into());
+    }
+    let ri = point(r);
+    let tail = ri * point(tau_last) + ln(point(f_last));
+    if !(tail.sup() <= 0.0) {
+        return Err(format!(
+            "the last point does not repeat: r·tau + ln factor ≤ {:e} > 0",
+            tail.sup()
+        ));
+    }
+    let ln_c = ln(point(c)).inf();
+    let mut prev = point(0.0); // ln f_{j−1}, f_{−1} = 1
+    for (j, &(tau, f)) in points.iter().enumerate() {
+        let term = prev + ri * point(tau);
+        if !(term.sup() <= ln_c) {
+            return Err(format!(
+                "before points[{j}]: E(θ)·exp(rθ) may reach exp({:e}) > constant {c:e}",
+                term.sup()
+            ));
+        }
+        prev = ln(point(f));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +179,20 @@ mod tests {
         let p = pow(point(0.1), 5);
         assert!(p.inf() <= 1e-5 * (1.0 + 1e-15) && 1e-5 * (1.0 - 1e-15) <= p.sup());
         assert!(p.sup() - p.inf() < 1e-19);
+    }
+
+    #[test]
+    fn a_rate_follows_only_within_the_steps() {
+        // Steps 0.5 at 1, 0.25 at 2: the last repeats at rate ln 4 / 2 = ln 2.
+        let pts = [(1.0, 0.5), (2.0, 0.25)];
+        let r = std::f64::consts::LN_2 * (1.0 - 1e-12);
+        // Largest term: max(0 + r·1, ln 0.5 + r·2) = r ≈ ln 2, so C = 2 (rounded up).
+        assert!(verify_rate(&pts, r, 2.0).is_ok());
+        assert!(verify_rate(&pts, r, 1.99).is_err());
+        // A faster rate makes the last step grow.
+        assert!(verify_rate(&pts, std::f64::consts::LN_2 * 1.001, 10.0).is_err());
+        assert!(verify_rate(&pts, 0.0, 10.0).is_err());
+        assert!(verify_rate(&[], r, 10.0).is_err());
     }
 
     #[test]
