@@ -626,3 +626,40 @@ fn requirements_without_a_require_section_are_refused() {
     assert!(why.contains("has 0"), "{why}");
     assert!(r.requirements.is_empty());
 }
+
+/// On the finite log at k = 20 only the envelope proves a Euclidean rate above 5 (the grid
+/// contraction is past the precision floor): the rate requirement is met by `envelope.rate`,
+/// and not once that claim is refused.
+#[test]
+fn a_rate_requirement_can_be_met_by_the_envelope_rate() {
+    let dir = folder("envelope-rate");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/finite-log");
+    let toml = std::fs::read_to_string(fixture.join("network.toml"))
+        .unwrap()
+        .replace("gain = 1.0", "gain = 20.0");
+    assert!(toml.contains("gain = 20.0"));
+    std::fs::write(
+        dir.join("network.toml"),
+        format!("{toml}\n[require]\nrate = 5.0\n"),
+    )
+    .unwrap();
+    std::fs::copy(fixture.join("weights.csv"), dir.join("weights.csv")).unwrap();
+    let (code, _, stderr) = run(&dir, &["certify", "network.toml", "--out", "c.json", "-q"]);
+    assert_eq!(code, 0, "{stderr}");
+    let path = dir.join("c.json");
+    let v = read_json(&path);
+    assert!(v["rates"].get("contraction").is_none());
+    assert_eq!(v["requirements"][0]["met"], true);
+    assert_eq!(v["requirements"][0]["by"], "envelope.rate");
+    let report = check_certificate(&path).unwrap();
+    assert!(report.all_hold(), "{}", show(&report));
+    // The envelope's rate raised beyond what its steps prove: the envelope is refused, and
+    // the verdict "met by envelope.rate" no longer follows from the accepted claims.
+    let mut v = read_json(&path);
+    let r = v["envelope"]["rate"]["rate"].as_f64().unwrap();
+    v["envelope"]["rate"]["rate"] = json!(r * 1.01);
+    write_json(&path, &v);
+    let report = check_certificate(&path).unwrap();
+    assert!(!report.all_hold());
+    assert!(requirements_refusal(&report).is_some(), "{}", show(&report));
+}

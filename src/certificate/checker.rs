@@ -541,6 +541,7 @@ pub fn check_certificate_with(
         }
     }
 
+    let mut envelope_held = false;
     if let Some(env) = &cert.envelope {
         let refusal = envelope_refusal(env, &cert.settle, &c.settle).or_else(|| {
             words_refusal(
@@ -552,7 +553,7 @@ pub fn check_certificate_with(
         let rate = env.rate.map_or(String::new(), |r| {
             format!(", rate ≥ {} with constant ≤ {}", r.rate, r.constant)
         });
-        c.push(
+        envelope_held = c.push(
             format!(
                 "envelope: E(τ) at {} points, composed from the settle claims{rate}",
                 env.points.len()
@@ -562,10 +563,18 @@ pub fn check_certificate_with(
     }
 
     // Requirements: the network file's, with the verdicts the accepted claims give.
-    let rates: Vec<(String, &RateClaim)> = requirements::rate_claims(&cert.rates)
+    let envelope_rate = cert
+        .envelope
+        .as_ref()
+        .filter(|_| envelope_held)
+        .and_then(requirements::envelope_rate_claim);
+    let mut rates: Vec<(String, &RateClaim)> = requirements::rate_claims(&cert.rates)
         .into_iter()
         .filter(|(name, _)| c.rates.contains(name))
         .collect();
+    if let Some(e) = &envelope_rate {
+        rates.push(("envelope.rate".to_string(), e));
+    }
     let settle: Vec<(usize, &SettleClaim)> =
         c.settle.iter().map(|&i| (i, &cert.settle[i])).collect();
     let derived = requirements::verdicts(&net.require, periodic, &rates, &settle);

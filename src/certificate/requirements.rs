@@ -22,8 +22,8 @@
 use crate::model::{RequireSection, RequiredNumber};
 
 use super::format::{
-    RateClaim, RateClaims, Required, RequiredSettle, RequiredValue, RequirementVerdict,
-    SettleClaim, BOUND_NAMES,
+    Bound, EnvelopeClaim, RateClaim, RateClaims, Required, RequiredSettle, RequiredValue,
+    RequirementVerdict, SettleClaim, BOUND_NAMES,
 };
 use super::statements;
 
@@ -89,6 +89,21 @@ pub fn rate_claims(rates: &RateClaims) -> Vec<(String, &RateClaim)> {
 }
 
 /// Whether `claim` meets `rate = R`: `claim.lower ≥ sup(R)`.
+/// `envelope.rate` as a rate claim named `envelope.rate` (its rate and constant as point
+/// enclosures), for the rate requirement: it bounds `‖δ‖₂` like the claims of `rates`.
+pub fn envelope_rate_claim(env: &EnvelopeClaim) -> Option<RateClaim> {
+    env.rate.map(|r| RateClaim {
+        lower: r.rate,
+        upper: r.rate,
+        constant: Bound {
+            lower: r.constant,
+            upper: r.constant,
+        },
+        statement: env.statement.clone(),
+        witness: None,
+    })
+}
+
 pub fn rate_meets(rate: &RequiredValue, claim: &RateClaim) -> bool {
     claim.lower >= rate.upper
 }

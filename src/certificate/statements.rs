@@ -149,8 +149,9 @@ pub const FLOQUET_NOTE: &str = "floating-point estimate, not a bound: −ln ρ(M
 pub fn required_rate(rate: &str, periodic: bool) -> String {
     format!(
         "‖δ(t)‖₂ ≤ C·exp(−r·(t − t₀))·‖δ(t₀)‖₂ for {} with a rate r ≥ {rate}, δ = x − mean(x)·1 \
-         the disagreement: some claim of rates has lower ≥ {rate} (a claim on ‖x_T‖₂, x_T = \
-         D_Tᵀδ, bounds ‖δ‖₂ at the same rate with C·√(λ_max(Λ)/λ_min(Λ)))",
+         the disagreement: some claim of rates has lower ≥ {rate}, or envelope.rate has \
+         rate ≥ {rate} (a claim on ‖x_T‖₂, x_T = D_Tᵀδ, bounds ‖δ‖₂ at the same rate with \
+         C·√(λ_max(Λ)/λ_min(Λ)))",
         times(periodic)
     )
 }

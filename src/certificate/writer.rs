@@ -306,7 +306,14 @@ fn envelope_claim(settle: &[SettleClaim], net: &Network) -> Option<EnvelopeClaim
 /// Records the verdict on each requirement of `net`'s `[require]` in `cert`, from every
 /// claim of `cert` (each is proved): call it again whenever claims are added.
 pub fn record_requirements(cert: &mut Certificate, net: &Network) {
-    let rates = requirements::rate_claims(&cert.rates);
+    let envelope_rate = cert
+        .envelope
+        .as_ref()
+        .and_then(requirements::envelope_rate_claim);
+    let mut rates = requirements::rate_claims(&cert.rates);
+    if let Some(e) = &envelope_rate {
+        rates.push(("envelope.rate".to_string(), e));
+    }
     let settle: Vec<_> = cert.settle.iter().enumerate().collect();
     cert.requirements = requirements::verdicts(&net.require, net.signals.periodic, &rates, &settle);
 }
