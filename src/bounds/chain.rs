@@ -559,15 +559,7 @@ fn prove_witness(
     Some((witness, rate, constant))
 }
 
-/// Smallest proved `est·(1 + 4^i·10⁻¹²)`, `i < 20`.
+/// Smallest proved `est·(1 + 4^i·10⁻¹²)`, `i < 20` (a piece's factor may exceed 1).
 fn prove_factor(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
-    let mut f = 1e-12;
-    for _ in 0..20 {
-        let rho = est * (1.0 + f);
-        if proves(rho) {
-            return Some(rho);
-        }
-        f *= 4.0;
-    }
-    None
+    super::transition::prove_factor_below(est, f64::INFINITY, proves)
 }

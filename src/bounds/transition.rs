@@ -617,10 +617,20 @@ fn better<T>(a: Option<T>, b: Option<T>, rate: impl Fn(&T) -> f64) -> Option<T> 
 
 /// Smallest proved `ρ` among `est·(1 + 4^j·10⁻¹²)`; `None` when even `ρ ≥ 1` fails.
 fn prove_rho(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
+    prove_factor_below(est, 1.0, proves)
+}
+
+/// Smallest proved `ρ` among `est·(1 + 4^j·10⁻¹²)`, `j < 20`, each positive and below
+/// `limit` (a float proposal, then the caller's proof); `None` when none is proved.
+pub(crate) fn prove_factor_below(
+    est: f64,
+    limit: f64,
+    proves: impl Fn(f64) -> bool,
+) -> Option<f64> {
     let mut f = 1e-12;
     for _ in 0..20 {
         let rho = est * (1.0 + f);
-        if rho >= 1.0 {
+        if rho >= limit {
             return None;
         }
         if rho > 0.0 && proves(rho) {

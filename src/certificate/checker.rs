@@ -250,7 +250,7 @@ pub fn check_certificate_with(
     for input in &cert.inputs {
         let p = base.join(&input.path);
         let bytes = model::read_input(&p, "input", policy.max_bytes)?;
-        let digest = hex(&Sha256::digest(&bytes));
+        let digest = crate::model::signals::hex(&Sha256::digest(&bytes));
         inputs_ok &= c.push(
             format!("input {} ({}) unchanged", input.path, input.role),
             (digest != input.sha256).then(|| {
@@ -1388,9 +1388,4 @@ fn tree_indices(net: &Network, names: &[String]) -> Result<Vec<usize>, String> {
         .collect::<Result<Vec<_>, _>>()?;
     net.graph.check_spanning_tree(&idx)?;
     Ok(idx)
-}
-
-/// Lower-case hex of bytes.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

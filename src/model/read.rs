@@ -96,12 +96,7 @@ impl InputStream {
         if self.read > self.cap {
             return Err(self.grew());
         }
-        Ok(self
-            .hasher
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect())
+        Ok(super::signals::hex(&self.hasher.finalize()))
     }
 
     /// The refusal for an I/O error met while reading (the cap, or the system's reason).

@@ -75,12 +75,24 @@ impl SolverSettings {
     }
 }
 
+/// How a solve ended, as a value (the status text is for the record and the reader).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunKind {
+    /// Clarabel's `Solved` or `AlmostSolved`.
+    Solved,
+    /// Any other solver status, or a setup error.
+    NotSolved,
+    /// Not attempted (a work limit, or nothing to gain); the status says why.
+    Skipped,
+}
+
 /// What one solve did: the status in Clarabel's words and the iteration count.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverRun {
     /// What was solved, e.g. `mu1` or `lyapunov ρ = 0.02`.
     pub problem: String,
     pub status: String,
+    pub kind: RunKind,
     pub iterations: u32,
 }
 
@@ -179,16 +191,17 @@ pub fn solve(problem: &Problem, settings: &SolverSettings, name: &str) -> Outcom
     }
     let a = CscMatrix::new(row, nx, colptr, rowval, nzval);
     let p = CscMatrix::zeros((nx, nx));
-    let record = |status: String, iterations: u32| SolverRun {
+    let record = |status: String, kind: RunKind, iterations: u32| SolverRun {
         problem: name.to_string(),
         status,
+        kind,
         iterations,
     };
     let mut solver = match DefaultSolver::new(&p, &problem.c, &a, &b, &cones, settings.clarabel()) {
         Ok(s) => s,
         Err(e) => {
             return Outcome {
-                run: record(format!("SetupError: {e}"), 0),
+                run: record(format!("SetupError: {e}"), RunKind::NotSolved, 0),
                 x: None,
                 duals: Vec::new(),
                 row_duals: Vec::new(),
@@ -215,7 +228,15 @@ pub fn solve(problem: &Problem, settings: &SolverSettings, name: &str) -> Outcom
         }
     }
     Outcome {
-        run: record(format!("{status:?}"), sol.iterations),
+        run: record(
+            format!("{status:?}"),
+            if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+                RunKind::Solved
+            } else {
+                RunKind::NotSolved
+            },
+            sol.iterations,
+        ),
         x: ok.then(|| sol.x.clone()),
         duals,
         row_duals,
@@ -250,6 +271,7 @@ mod tests {
         };
         let out = solve(&pb, &SolverSettings::default(), "test");
         assert_eq!(out.run.status, "Solved");
+        assert_eq!(out.run.kind, RunKind::Solved);
         let mu = out.x.unwrap()[0];
         assert!((mu - (2.0 - 2f64.sqrt())).abs() < 1e-8, "{mu}");
         // The dual is the projector on the λ_min eigenvector: trace 1.

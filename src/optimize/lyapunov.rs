@@ -20,7 +20,7 @@ use crate::rigor::matrix::IMatrix;
 use crate::rigor::rates::contraction_rate;
 use crate::rigor::transition::{euclidean_metric, prove_sandwich, prove_step};
 
-use super::lmi::{solve, Block, Problem, SolverRun, SolverSettings};
+use super::lmi::{solve, Block, Problem, RunKind, SolverRun, SolverSettings};
 
 /// Result of the Lyapunov SDP: the solver runs, and the proved rate if any.
 #[derive(Clone, Debug)]
@@ -138,6 +138,7 @@ pub fn lyapunov_sdp(
                  lyapunov_dim={m} raises it)",
                 settings.max_lyapunov_dim
             ),
+            kind: RunKind::Skipped,
             iterations: 0,
         });
         // Nothing was solved: no Lyapunov claim (the Euclidean contraction stands on its own).
@@ -174,6 +175,7 @@ pub fn lyapunov_sdp(
                 "Skipped: the largest spectral radius of the window transitions ({spectral:.6e}) \
                  is not below the contraction factor {hi0:.6e}: no common metric can do better"
             ),
+            kind: RunKind::Skipped,
             iterations: 0,
         });
         return LyapunovResult {

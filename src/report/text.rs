@@ -8,6 +8,7 @@ use crate::app::Certified;
 use crate::bounds::selection::BoundName;
 use crate::certificate::format::RequirementVerdict;
 use crate::certificate::requirements;
+use crate::optimize::lmi::RunKind;
 
 /// `[lo, hi]` with 10 significant digits, rounded outward so the printed interval still
 /// encloses the proved one.
@@ -368,17 +369,14 @@ pub fn certify_text(c: &Certified) -> String {
         let skipped: Vec<&str> = l
             .runs
             .iter()
-            .filter_map(|r| r.status.strip_prefix("Skipped: "))
+            .filter(|r| r.kind == RunKind::Skipped)
+            .map(|r| r.status.strip_prefix("Skipped: ").unwrap_or(&r.status))
             .collect();
         if let (Some(why), true) = (skipped.first(), skipped.len() == l.runs.len()) {
             let _ = writeln!(o, "Lyapunov SDP skipped ({why}): no rates.lyapunov claim");
             return o;
         }
-        let failed = l
-            .runs
-            .iter()
-            .filter(|r| r.status != "Solved" && r.status != "AlmostSolved")
-            .count();
+        let failed = l.runs.iter().filter(|r| r.kind != RunKind::Solved).count();
         let _ = writeln!(
             o,
             "Lyapunov SDP {} solves ({} not solved: infeasible ρ or solver status; solver \
