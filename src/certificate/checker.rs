@@ -1378,14 +1378,8 @@ fn positive_interval(b: &Bound) -> Option<Interval> {
 }
 
 fn tree_indices(net: &Network, names: &[String]) -> Result<Vec<usize>, String> {
-    let idx = names
-        .iter()
-        .map(|n| {
-            net.graph
-                .edge_index(n)
-                .ok_or_else(|| format!("no edge named {n}"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    net.graph.check_spanning_tree(&idx)?;
-    Ok(idx)
+    net.graph.tree_edges(names).map_err(|e| match e {
+        crate::model::graph::TreeError::Unknown(k) => format!("no edge named {}", names[k]),
+        crate::model::graph::TreeError::NotSpanning(why) => why,
+    })
 }

@@ -65,6 +65,20 @@ impl Graph {
 
     /// Checks that `tree` (edge indices) is a spanning tree: `n − 1` distinct edges, no cycle.
     /// The error says what is wrong in words a user can act on.
+    /// The edge indices of the tree named by `names`, checked to be a spanning tree:
+    /// `Err(TreeError::Unknown(k))` when `names[k]` is no edge, `Err(TreeError::NotSpanning(why))`
+    /// from [`Graph::check_spanning_tree`].
+    pub fn tree_edges(&self, names: &[String]) -> Result<Vec<usize>, TreeError> {
+        let idx = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| self.edge_index(n).ok_or(TreeError::Unknown(k)))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.check_spanning_tree(&idx)
+            .map_err(TreeError::NotSpanning)?;
+        Ok(idx)
+    }
+
     pub fn check_spanning_tree(&self, tree: &[usize]) -> Result<(), String> {
         let want = self.n().saturating_sub(1);
         let mut seen = vec![false; self.m()];
@@ -150,4 +164,13 @@ impl UnionFind {
         self.size[ra] += self.size[rb];
         true
     }
+}
+
+/// Why a list of edge names is not a spanning tree ([`Graph::tree_edges`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TreeError {
+    /// The name at this position is no edge of the graph.
+    Unknown(usize),
+    /// The edges exist but do not form a spanning tree (the reason).
+    NotSpanning(String),
 }

@@ -10,6 +10,7 @@ use toml::Spanned;
 use super::decimal::SmallDecimal;
 use super::decimal::{parse_toml_number, DecimalError};
 use super::error::{excerpt, list_excerpt};
+use super::graph::TreeError;
 use super::limits::{num_text, WorkLimits};
 use super::read::{open_input, InputRole, ReadInput, DEFAULT_MAX_INPUT_BYTES};
 use super::signals::{is_negative, parse_samples_from, relative_band, segment_lengths};
@@ -376,28 +377,21 @@ fn tree_indices(
     line: Option<usize>,
     lines: &[usize],
 ) -> Result<Vec<usize>, InputError> {
-    let mut idx = Vec::with_capacity(names.len());
-    for (k, name) in names.iter().enumerate() {
-        match graph.edge_index(name) {
-            Some(e) => idx.push(e),
-            None => {
-                return Err(InputError::field(
-                    file,
-                    field,
-                    lines.get(k).copied().or(line),
-                    format!(
-                        "unknown edge `{}` in the tree; the edges are {}",
-                        excerpt(name),
-                        list_excerpt(graph.edges.iter().map(|e| e.name.as_str()))
-                    ),
-                ))
-            }
+    graph.tree_edges(names).map_err(|e| match e {
+        TreeError::Unknown(k) => InputError::field(
+            file,
+            field,
+            lines.get(k).copied().or(line),
+            format!(
+                "unknown edge `{}` in the tree; the edges are {}",
+                excerpt(&names[k]),
+                list_excerpt(graph.edges.iter().map(|e| e.name.as_str()))
+            ),
+        ),
+        TreeError::NotSpanning(msg) => {
+            InputError::field(file, field, line, format!("not a spanning tree: {msg}"))
         }
-    }
-    graph.check_spanning_tree(&idx).map_err(|msg| {
-        InputError::field(file, field, line, format!("not a spanning tree: {msg}"))
-    })?;
-    Ok(idx)
+    })
 }
 
 /// Checks a window length `T` for `net`: `T > 0` (provably), and for non-periodic signals
