@@ -3,7 +3,7 @@
 //! included, the norm on `1⊥` from a singular value decomposition), on random periodic and
 //! finite-horizon networks; tampering refused; `simulate` draws and checks it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::DMatrix;
 use pecert::certificate::{check_certificate, Certificate};
@@ -63,14 +63,7 @@ fn worst_over_samples(net: &Net, theta: f64) -> Option<f64> {
 }
 
 fn draw(samples: usize) -> Draw {
-    Draw {
-        nodes: 3..=5,
-        extra: 0..=3,
-        samples: samples..=samples,
-        step: (0.05, 0.2),
-        p_zero: 0.3,
-        weight: (0.2, 2.0),
-    }
+    crate::common::small_draw(3..=5, 0..=3, samples)
 }
 
 /// Certifies `net` with every default bound, checks it, and compares each step of the
@@ -160,31 +153,10 @@ fn envelope_steps_bound_the_float_worst_case_finite_horizon() {
     compare_random(67, 150, false, &[3.0, 12.0], 4);
 }
 
-/// A temp copy of the paper fixture and its checked-in certificate.
-fn layout(tag: &str) -> PathBuf {
-    crate::common::paper_layout(&format!("envelope-tamper-{tag}"), true)
-}
-
 /// The checker's verdict on `envelope` after `edit` (`Err`: the check stopped, with its
 /// message).
 fn verdict(tag: &str, edit: impl Fn(&mut Value)) -> Result<Option<String>, String> {
-    let root = layout(tag);
-    let path = root.join("certificates/paper-4-agents.json");
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    edit(&mut v);
-    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let out = match check_certificate(&path) {
-        Ok(report) => Ok(report
-            .results
-            .iter()
-            .find(|r| r.claim.starts_with("envelope"))
-            .expect("an envelope line")
-            .refusal
-            .clone()),
-        Err(e) => Err(e.to_string()),
-    };
-    let _ = std::fs::remove_dir_all(&root);
-    out
+    crate::common::paper_verdict(&format!("envelope-tamper-{tag}"), "envelope", edit)
 }
 
 fn scale(v: &mut Value, f: f64) {

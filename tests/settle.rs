@@ -163,14 +163,7 @@ fn compare(net: &Net, tag: &str) -> usize {
 }
 
 fn draw(samples: usize) -> Draw {
-    Draw {
-        nodes: 3..=6,
-        extra: 0..=4,
-        samples: samples..=samples,
-        step: (0.05, 0.2),
-        p_zero: 0.3,
-        weight: (0.2, 2.0),
-    }
+    crate::common::small_draw(3..=6, 0..=4, samples)
 }
 
 #[test]
@@ -328,19 +321,8 @@ fn layout(tag: &str) -> PathBuf {
 
 /// The checker's verdict on `settle[0]` after `edit`.
 fn verdict(tag: &str, edit: impl Fn(&mut Value)) -> Option<String> {
-    let root = layout(tag);
-    let path = root.join("certificates/paper-4-agents.json");
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    edit(&mut v);
-    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let report = check_certificate(&path).expect("checkable");
-    let line = report
-        .results
-        .iter()
-        .find(|r| r.claim.starts_with("settle[0]"))
-        .expect("a settle[0] line");
-    let _ = std::fs::remove_dir_all(&root);
-    line.refusal.clone()
+    crate::common::paper_verdict(&format!("settle-tamper-{tag}"), "settle[0]", edit)
+        .expect("checkable")
 }
 
 fn scale(v: &mut Value, f: f64) {

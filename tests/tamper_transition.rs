@@ -12,19 +12,7 @@ fn layout(tag: &str) -> PathBuf {
 
 /// Applies `edit` to the certificate and returns the checker's verdict line for `claim`.
 fn verdict(tag: &str, claim: &str, edit: impl Fn(&mut Value)) -> Option<String> {
-    let root = layout(tag);
-    let path = root.join("certificates/paper-4-agents.json");
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    edit(&mut v);
-    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let report = check_certificate(&path).expect("checkable");
-    let line = report
-        .results
-        .iter()
-        .find(|r| r.claim.starts_with(claim))
-        .unwrap_or_else(|| panic!("no line for {claim}"));
-    let _ = std::fs::remove_dir_all(&root);
-    line.refusal.clone()
+    crate::common::paper_verdict(&format!("tamper-tr-{tag}"), claim, edit).expect("checkable")
 }
 
 fn scale(v: &mut Value, f: f64) {

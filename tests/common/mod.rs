@@ -330,3 +330,48 @@ pub fn paper_layout(tag: &str, certificate: bool) -> PathBuf {
     }
     root
 }
+
+/// The checker's verdict on the first claim whose line starts with `claim`, after `edit` of a
+/// copy of the paper fixture's checked-in certificate ([`paper_layout`] under `tag`):
+/// `Ok(refusal)`, or `Err` with the message when the check stops as bad input.
+pub fn paper_verdict(
+    tag: &str,
+    claim: &str,
+    edit: impl Fn(&mut serde_json::Value),
+) -> Result<Option<String>, String> {
+    let root = paper_layout(tag, true);
+    let path = root.join("certificates/paper-4-agents.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let out = match pecert::certificate::check_certificate(&path) {
+        Ok(report) => Ok(report
+            .results
+            .iter()
+            .find(|r| r.claim.starts_with(claim))
+            .unwrap_or_else(|| panic!("no line for {claim}"))
+            .refusal
+            .clone()),
+        Err(e) => Err(e.to_string()),
+    };
+    let _ = std::fs::remove_dir_all(&root);
+    out
+}
+
+/// Small random networks for the settle and envelope comparisons: `nodes` agents, `extra`
+/// edges beyond a spanning tree, `samples` samples 0.05 … 0.2 apart, 30 % dropped links.
+pub fn small_draw(
+    nodes: RangeInclusive<usize>,
+    extra: RangeInclusive<usize>,
+    samples: usize,
+) -> Draw {
+    Draw {
+        nodes,
+        extra,
+        samples: samples..=samples,
+        step: (0.05, 0.2),
+        p_zero: 0.3,
+        weight: (0.2, 2.0),
+    }
+}
