@@ -16,9 +16,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use pecert::bounds::chain::periodic_chain;
+use pecert::certificate::format::ChainWitness;
 use pecert::model::{load_network, parse_decimal, Network};
 use pecert::rigor::chain::{
-    piece_lengths, piece_transitions, prove_chain, segment_factors, verify_chain, ChainWitness,
+    piece_lengths, piece_transitions, prove_chain, segment_factors, verify_chain,
 };
 use pecert::rigor::window::CumulativeIntegrals;
 use pecert::rigor::{IMatrix, Interval};

@@ -64,3 +64,38 @@ fn checker_and_format_reach_only_model_format_and_rigor() {
         }
     }
 }
+
+/// The CLI layer (`app`, and the binary over it) sits on top: nothing below it imports it —
+/// the pipeline, the writer and the reports take their inputs as values.
+#[test]
+fn nothing_below_the_cli_imports_app() {
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    walk(&root, &mut files);
+    for path in files {
+        let name = path
+            .strip_prefix(&root)
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        if name == "app.rs" || name == "main.rs" {
+            continue;
+        }
+        for l in crate_imports(path.to_str().unwrap()) {
+            assert!(
+                !l.contains("crate::app"),
+                "src/{name} imports the CLI layer: {l}"
+            );
+        }
+    }
+}

@@ -47,11 +47,11 @@
 use inari::Interval;
 use nalgebra::DMatrix;
 
+use crate::certificate::format::ChainWitness;
 use crate::model::Network;
 use crate::rigor::band::{centred_rho, has_band};
 use crate::rigor::chain::{
     centred_pieces, piece_lengths, piece_transitions, prove_chain_centred, segment_factors,
-    ChainWitness,
 };
 use crate::rigor::matrix::IMatrix;
 use crate::rigor::mr::NonNegMr;

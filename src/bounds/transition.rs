@@ -19,7 +19,7 @@ use crate::rigor::transition::{
 use super::chain::chain_outcome;
 use super::float::{generalized_eigs, stein};
 use super::PaperAnalysis;
-use crate::rigor::chain::ChainWitness;
+use crate::certificate::format::ChainWitness;
 use crate::rigor::window::CumulativeIntegrals;
 
 /// A proved contraction `‖A_j z‖_P ≤ ρ ‖z‖_P` for every grid window, with `c₁G₀ ⪯ P ⪯ c₂G₀`.

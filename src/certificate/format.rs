@@ -114,9 +114,35 @@ pub enum Witness {
     Contraction(ContractionWitness),
     Gramian(GramianWitness),
     /// A periodic chain of pieces and metrics (`rigor::chain`).
-    Chain(crate::rigor::chain::ChainWitness),
+    Chain(ChainWitness),
     /// The paper's formula for another tree and window, with that pair's own constants.
     PaperBest(PaperBestWitness),
+}
+
+/// The witness of a periodic chain of `rates.periodic`: breaks of the period, a metric at
+/// each break and the contraction factor of each piece (proved by `rigor::chain`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainWitness {
+    /// Segment indices `b_0 = 0 < b_1 < … < b_N = S` (`S` = number of held segments in the
+    /// period); piece `j` covers the segments `[b_{j−1}, b_j)`.
+    pub breaks: Vec<usize>,
+    /// `P_0, …, P_{N−1}` ((n−1)×(n−1), symmetric, coordinates `z` of `1⊥`); `P_j` is the metric
+    /// at the break `b_j`, and `P_N = P_0`.
+    pub metrics: Vec<Vec<Vec<f64>>>,
+    /// `ρ_1, …, ρ_N`: `A_jᵀ P_j A_j ≺ ρ_j² P_{j−1}`.
+    pub rhos: Vec<f64>,
+    /// `c₁,₀, …, c₁,N−1`: `c₁,ⱼ G₀ ≺ P_j`.
+    pub c1: Vec<f64>,
+    /// `c₂,₀, …, c₂,N−1`: `P_j ≺ c₂,ⱼ G₀`.
+    pub c2: Vec<f64>,
+}
+
+impl ChainWitness {
+    /// Number of pieces `N` (as the breaks say).
+    pub fn pieces(&self) -> usize {
+        self.breaks.len().saturating_sub(1)
+    }
 }
 
 /// Witness of `rates.paper_best`: the tree and window that maximise the paper's formula, and

@@ -4,7 +4,6 @@ use std::path::{Component, Path, PathBuf};
 
 use crate::model::read::normalize;
 
-use crate::app::Optimized;
 use crate::bounds::envelope::{envelope_points, envelope_rate};
 use crate::bounds::paper_best::PaperBest;
 use crate::bounds::selection::{BoundName, BoundSet};
@@ -12,6 +11,7 @@ use crate::bounds::settle::SettleTime;
 use crate::bounds::transition::{ContractionRate, PeriodicClaim, TransitionRates};
 use crate::bounds::{PaperAnalysis, PeBounds};
 use crate::model::Network;
+use crate::optimize::Optimized;
 
 use super::format::{
     Assumptions, BottleneckReport, Bound, BoundsRecord, Certificate, ContractionWitness,

@@ -11,3 +11,14 @@ pub mod lyapunov;
 pub mod mu1;
 
 pub use lmi::{SolverRun, SolverSettings};
+
+use lyapunov::LyapunovResult;
+use mu1::Mu1Result;
+
+/// What `--optimize` found (the solver proposes; only proved numbers become claims).
+#[derive(Clone, Debug)]
+pub struct Optimized {
+    pub settings: SolverSettings,
+    pub mu1: Mu1Result,
+    pub lyapunov: LyapunovResult,
+}

@@ -31,7 +31,7 @@ pub type Outcome = (PathBuf, Result<CheckReport, CheckError>);
 /// The exit code of a check: 2 if any certificate could not be checked, else 1 if any claim
 /// was refused or any requirement is not met, else 0 (the worst code wins).
 pub fn exit_code(outcomes: &[Outcome]) -> i32 {
-    use crate::app::exit;
+    use crate::exit;
     outcomes.iter().fold(exit::OK, |code, (_, o)| {
         let this = match o {
             Err(_) => exit::BAD_INPUT,

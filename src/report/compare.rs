@@ -3,7 +3,7 @@
 //! Pure functions from data to output: [`row`] extracts one gain's rates from a
 //! [`Certified`], and [`Comparison`] renders as a text table ([`comparison_text`]), JSON
 //! ([`comparison_json`]) and an SVG plot of rate versus `k` on log–log axes
-//! ([`comparison_svg`]). Running the certifications is [`crate::app::compare`]'s job.
+//! ([`comparison_svg`]). Running the certifications is `crate::app::compare`'s job.
 //!
 //! Every rate shown is the lower end of a proved enclosure, printed rounded *down*, so the
 //! printed number is itself a valid bound; the Floquet rate is a floating-point *estimate*
@@ -14,8 +14,8 @@ use std::fmt::Write as _;
 use serde_json::{json, Map, Value};
 
 use super::plot::{Figure, Panel, Scale, Series};
-use crate::app::Certified;
 use crate::bounds::selection::BoundName;
+use crate::pipeline::Certified;
 
 /// The certified bounds compared, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

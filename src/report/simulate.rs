@@ -18,9 +18,9 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::app::Certified;
 use crate::model::network::COMMAND_LINE;
 use crate::model::{InputError, Network};
+use crate::pipeline::Certified;
 use crate::rigor::eigen::sym_eigen;
 
 /// Relative tolerance of the envelope check: the float simulation's own rounding (≈ n·10⁻¹⁶

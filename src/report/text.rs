@@ -4,11 +4,11 @@ use std::fmt::Write;
 
 use inari::Interval;
 
-use crate::app::Certified;
 use crate::bounds::selection::BoundName;
 use crate::certificate::format::RequirementVerdict;
 use crate::certificate::requirements;
 use crate::optimize::lmi::RunKind;
+use crate::pipeline::Certified;
 
 /// `[lo, hi]` with 10 significant digits, rounded outward so the printed interval still
 /// encloses the proved one.

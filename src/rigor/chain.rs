@@ -79,8 +79,8 @@
 //! panic.
 
 use inari::Interval;
-use serde::{Deserialize, Serialize};
 
+use crate::certificate::format::ChainWitness;
 use crate::model::Graph;
 
 use super::band::{centred_product, centred_rho, has_band, segment_held_factors};
@@ -96,31 +96,6 @@ use super::transition::{
     euclidean_metric, laplacian, on_disagreement, prove_sandwich, Congruence, HeldFactors,
 };
 use super::window::CumulativeIntegrals;
-
-/// The witness of a periodic chain (see the module documentation).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ChainWitness {
-    /// Segment indices `b_0 = 0 < b_1 < … < b_N = S` (`S` = number of held segments in the
-    /// period); piece `j` covers the segments `[b_{j−1}, b_j)`.
-    pub breaks: Vec<usize>,
-    /// `P_0, …, P_{N−1}` ((n−1)×(n−1), symmetric, coordinates `z` of `1⊥`); `P_j` is the metric
-    /// at the break `b_j`, and `P_N = P_0`.
-    pub metrics: Vec<Vec<Vec<f64>>>,
-    /// `ρ_1, …, ρ_N`: `A_jᵀ P_j A_j ≺ ρ_j² P_{j−1}`.
-    pub rhos: Vec<f64>,
-    /// `c₁,₀, …, c₁,N−1`: `c₁,ⱼ G₀ ≺ P_j`.
-    pub c1: Vec<f64>,
-    /// `c₂,₀, …, c₂,N−1`: `P_j ≺ c₂,ⱼ G₀`.
-    pub c2: Vec<f64>,
-}
-
-impl ChainWitness {
-    /// Number of pieces `N` (as the breaks say).
-    pub fn pieces(&self) -> usize {
-        self.breaks.len().saturating_sub(1)
-    }
-}
 
 /// The held factors `exp(−k h_i L_i)` of every segment of the signals, in node coordinates
 /// (enclosed, [`held_factor`]; computed in parallel and collected in order), `h_i = t_{i+1} − t_i` enclosed and clamped to `≥ 0`. A segment whose weights are
