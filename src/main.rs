@@ -464,7 +464,7 @@ fn main() -> ExitCode {
             }
         }
         Command::Fixture { which, dir } => {
-            use pecert::model::fixture;
+            use pecert::fixture;
             let written = match which {
                 FixtureName::Paper => fixture::write_paper_fixture(&dir),
                 FixtureName::Switching => fixture::write_switching_fixture(&dir),

@@ -4,7 +4,7 @@
 //! uncertainty band, so the optional sections occur) validate against the schema; broken
 //! certificates (a missing key, a wrong type, an unknown key, two witness kinds, another
 //! schema version) are rejected. The schema is also held against the serde definition
-//! (`src/certificate/format.rs`), an independent description of the same format: every key
+//! (`crates/pecert-core/src/certificate/format.rs`), an independent description of the same format: every key
 //! removed, every unknown key added and every value retyped, one at a time, must be accepted
 //! or rejected by both alike.
 

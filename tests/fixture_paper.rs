@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pecert::model::fixture::write_paper_fixture;
+use pecert::fixture::write_paper_fixture;
 use pecert::model::load_network;
 
 fn checked_in() -> PathBuf {

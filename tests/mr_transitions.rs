@@ -1,4 +1,4 @@
-//! The float-GEMM transitions (src/rigor/mr.rs, expm_neg_laplacian_mr) against the interval
+//! The float-GEMM transitions (crates/pecert-core/src/rigor/mr.rs, expm_neg_laplacian_mr) against the interval
 //! reference, the same results on 1 and 2 threads, and the periodic grid of the certify window.
 
 use pecert::model::{load_network, Network};

@@ -32,7 +32,7 @@ const PENDING_MAGNITUDES: bool = false;
 
 // NEW (found by this suite): a TOML syntax error whose `toml` message is empty — e.g. a
 // network file that ends in `edges =` — is reported as `network.toml:4:8: ` with no words
-// (src/model/network.rs, `Source::toml_error`, uses `e.message()` alone). Fix: fall back to
+// (crates/pecert-core/src/model/network.rs, `Source::toml_error`, uses `e.message()` alone). Fix: fall back to
 // a description ("invalid TOML: expected a value") when the message is empty; then set this
 // to `false`. While `true`, an empty message is tolerated only for a located network-file
 // syntax error.

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use pecert::app::{simulate, SimulateArgs};
-use pecert::model::fixture::{write_finite_log_fixture, write_switching_fixture};
+use pecert::fixture::{write_finite_log_fixture, write_switching_fixture};
 use pecert::model::load_network;
 use pecert::report::simulate::{
     check_envelopes, propagate, propagate_with_trees, Envelope, Norm, SimSpec, Trace,

@@ -1,13 +1,11 @@
-//! Certificates: the file format, the writer (from an analysis), and the trusted checker.
-//!
-//! `checker` imports only `model`, `format`, `statements`, `requirements` and `rigor` — see
-//! its header.
+//! Certificates: the file format, its words and the requirement verdicts (crate
+//! `pecert-core`), the writer (from an analysis; untrusted, here), and the trusted checker
+//! (crate `pecert-check`, which cannot reach the analysis or the optimiser).
 
-pub mod checker;
-pub mod format;
-pub mod requirements;
-pub mod statements;
 pub mod writer;
+
+pub use pecert_check as checker;
+pub use pecert_core::certificate::{format, requirements, statements};
 
 pub use checker::{check_certificate, check_certificate_with, CheckReport, ClaimResult};
 pub use format::{Certificate, SCHEMA};

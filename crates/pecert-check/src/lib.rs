@@ -1,8 +1,10 @@
-//! The trusted checker: re-proves every claim of a certificate from its inputs.
+//! pecert-check, the trusted checker: re-proves every claim of a certificate from its inputs.
 //!
-//! It depends on the model (to read the inputs), the format, its words (`statements`), the
-//! requirement verdicts (`requirements`) and the interval layer only — never on `bounds` or
-//! `optimize` — so whatever found the certificate, the proof here is independent of it. Every
+//! It depends on crate `pecert-core` only — the model (to read the inputs), the format, its
+//! words (`statements`), the requirement verdicts (`requirements`) and the interval layer —
+//! never on the analysis or the optimiser, which live in crate `pecert`, above it: its
+//! manifest shows that (`cargo tree -p pecert-check` has no solver), so whatever found the
+//! certificate, the proof here is independent of it. Every
 //! claim gets one line: it holds, or it is refused with the reason. Then each requirement of
 //! the network file's `[require]` gets a verdict from the claims that hold alone.
 
@@ -12,32 +14,36 @@ use std::path::{Path, PathBuf};
 use inari::Interval;
 use sha2::{Digest, Sha256};
 
-use crate::model::limits::num_text;
-use crate::model::{self, InputError, InputPolicy, Network, TreeCoords, WorkLimits};
-use crate::rigor::band::{centred_window_transition, has_band, CentredTransition};
-use crate::rigor::chain::verify_chain_with;
-use crate::rigor::eigen::{float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh};
-use crate::rigor::envelope::{verify_point, verify_rate, MAX_FROM, MAX_POINTS};
-use crate::rigor::matrix::IMatrix;
-use crate::rigor::pe::{
+use pecert_core::model::limits::num_text;
+use pecert_core::model::{self, InputError, InputPolicy, Network, TreeCoords, WorkLimits};
+use pecert_core::rigor::band::{centred_window_transition, has_band, CentredTransition};
+use pecert_core::rigor::chain::verify_chain_with;
+use pecert_core::rigor::eigen::{
+    float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh,
+};
+use pecert_core::rigor::envelope::{verify_point, verify_rate, MAX_FROM, MAX_POINTS};
+use pecert_core::rigor::matrix::IMatrix;
+use pecert_core::rigor::pe::{
     integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
     silent_window, PeRefusal, WindowProblem,
 };
-use crate::rigor::rates::{contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate};
-use crate::rigor::scalar::{iv, point};
-use crate::rigor::settle::{verify_lower, verify_upper, SettleGrid, MAX_SUBSTEPS};
-use crate::rigor::transition::{
+use pecert_core::rigor::rates::{
+    contraction_rate, gramian_rate, paper_constant, paper_q, paper_rate,
+};
+use pecert_core::rigor::scalar::{iv, point};
+use pecert_core::rigor::settle::{verify_lower, verify_upper, SettleGrid, MAX_SUBSTEPS};
+use pecert_core::rigor::transition::{
     euclidean_metric, factor_bound, grid_count_bound, on_disagreement, prove_gramian,
     prove_gramian_centred, prove_sandwich, prove_step, prove_step_centred, window_transition_with,
     Grid, HeldFactors,
 };
-use crate::rigor::window::CumulativeIntegrals;
+use pecert_core::rigor::window::CumulativeIntegrals;
 
-use super::format::{
+use pecert_core::certificate::format::{
     Bound, BoundsRecord, Certificate, EnvelopeClaim, LambdaClaims, PaperBestWitness, PeClaims,
     RateClaim, RequirementVerdict, SettleClaim, Witness, BOUND_NAMES, SCHEMA,
 };
-use super::{requirements, statements};
+use pecert_core::certificate::{requirements, statements};
 
 /// The verdict on one claim.
 #[derive(Clone, Debug, PartialEq)]
@@ -250,7 +256,7 @@ pub fn check_certificate_with(
     for input in &cert.inputs {
         let p = base.join(&input.path);
         let bytes = model::read_input(&p, "input", policy.max_bytes)?;
-        let digest = crate::model::signals::hex(&Sha256::digest(&bytes));
+        let digest = pecert_core::model::signals::hex(&Sha256::digest(&bytes));
         inputs_ok &= c.push(
             format!("input {} ({}) unchanged", input.path, input.role),
             (digest != input.sha256).then(|| {
@@ -926,7 +932,7 @@ fn gramian_refusal(
     coords: &TreeCoords,
     phi: &[IMatrix],
     centred: Option<&[CentredTransition]>,
-    l: &super::format::LambdaClaims,
+    l: &pecert_core::certificate::format::LambdaClaims,
     window: Interval,
     waits: u32,
 ) -> Option<String> {
@@ -1379,7 +1385,7 @@ fn positive_interval(b: &Bound) -> Option<Interval> {
 
 fn tree_indices(net: &Network, names: &[String]) -> Result<Vec<usize>, String> {
     net.graph.tree_edges(names).map_err(|e| match e {
-        crate::model::graph::TreeError::Unknown(k) => format!("no edge named {}", names[k]),
-        crate::model::graph::TreeError::NotSpanning(why) => why,
+        pecert_core::model::graph::TreeError::Unknown(k) => format!("no edge named {}", names[k]),
+        pecert_core::model::graph::TreeError::NotSpanning(why) => why,
     })
 }

@@ -132,19 +132,19 @@ impl Graph {
 }
 
 /// Disjoint sets with path halving and union by size.
-pub(crate) struct UnionFind {
+pub struct UnionFind {
     parent: Vec<usize>,
     size: Vec<usize>,
 }
 
 impl UnionFind {
-    pub(crate) fn new(n: usize) -> Self {
+    pub fn new(n: usize) -> Self {
         UnionFind {
             parent: (0..n).collect(),
             size: vec![1; n],
         }
     }
-    pub(crate) fn find(&mut self, mut v: usize) -> usize {
+    pub fn find(&mut self, mut v: usize) -> usize {
         while self.parent[v] != v {
             self.parent[v] = self.parent[self.parent[v]];
             v = self.parent[v];
@@ -152,7 +152,7 @@ impl UnionFind {
         v
     }
     /// Joins the sets of `a` and `b`; false when they were already one set.
-    pub(crate) fn union(&mut self, a: usize, b: usize) -> bool {
+    pub fn union(&mut self, a: usize, b: usize) -> bool {
         let (mut ra, mut rb) = (self.find(a), self.find(b));
         if ra == rb {
             return false;

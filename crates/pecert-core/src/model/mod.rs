@@ -4,7 +4,6 @@
 
 pub mod decimal;
 pub mod error;
-pub mod fixture;
 pub mod graph;
 pub mod limits;
 pub mod network;
