@@ -191,6 +191,112 @@ pub fn check_certificate_with(
     policy: &InputPolicy,
     limits: &WorkLimits,
 ) -> Result<CheckReport, CheckError> {
+    let cert = read_certificate(path, policy, limits)?;
+    let mut c = Claims {
+        results: Vec::new(),
+        rates: Vec::new(),
+        settle: Vec::new(),
+    };
+    let report = |c: Claims, requirements: Vec<RequirementResult>| CheckReport {
+        certificate: path.to_path_buf(),
+        results: c.results,
+        requirements,
+    };
+    let net = match load_certified(&mut c, path, &cert, policy, limits)? {
+        Loaded::Stopped => return Ok(report(c, Vec::new())),
+        Loaded::Refused(net) => return Ok(report(c, unevaluated(&net))),
+        Loaded::Model(net) => net,
+    };
+    let Some((tree, gain, window)) = check_assumptions(&mut c, &cert, &net) else {
+        return Ok(report(c, unevaluated(&net)));
+    };
+    let coords = TreeCoords::new(&net.graph, &tree);
+    let cum = CumulativeIntegrals::new(&net.signals);
+    let x = Setting {
+        cert: &cert,
+        net: &net,
+        cum: &cum,
+        coords: &coords,
+        gain,
+        window,
+    };
+    check_bounds_record(&mut c, &cert);
+    let lambda_ok = check_pe_claims(&mut c, &x);
+    // Every segment's held factor once (when they fit), for the windows, the monodromy, the
+    // chain and the settling times: the same enclosures as computing them per product.
+    let factors = if x.any_transition_claim() || !cert.settle.is_empty() {
+        HeldFactors::new(&net.graph, &cum, gain)
+    } else {
+        HeldFactors::none()
+    };
+    check_transition_claims(&mut c, &x, lambda_ok, &factors);
+    check_settle_claims(&mut c, &x, &factors, limits);
+    let envelope_held = check_envelope(&mut c, &x);
+    let derived = check_requirements(&mut c, &x, envelope_held);
+    Ok(report(c, derived))
+}
+
+/// Where the check stops early, no claim counts for a requirement: every one is unmet.
+fn unevaluated(net: &Network) -> Vec<RequirementResult> {
+    requirements::verdicts(&net.require, net.signals.periodic, &[], &[])
+        .iter()
+        .map(RequirementResult::of)
+        .collect()
+}
+
+/// What the checks of every claim family share: the certificate, the model read from its
+/// certified inputs, and the assumptions once proved (tree coordinates, gain, window).
+struct Setting<'a> {
+    cert: &'a Certificate,
+    net: &'a Network,
+    cum: &'a CumulativeIntegrals,
+    coords: &'a TreeCoords,
+    gain: Interval,
+    window: Interval,
+}
+
+impl Setting<'_> {
+    fn periodic(&self) -> bool {
+        self.net.signals.periodic
+    }
+
+    /// `t_N − t_0`, enclosed.
+    fn horizon(&self) -> Interval {
+        let s = &self.net.signals;
+        s.end.enclosure - s.times.first().expect("validated").enclosure
+    }
+
+    fn window_problem(&self) -> WindowProblem<'_> {
+        WindowProblem {
+            cum: self.cum,
+            coords: self.coords,
+            window: self.window,
+        }
+    }
+
+    /// The claims re-proved from window transitions (`contraction`, `periodic`, `lyapunov`).
+    fn contraction_claims(&self) -> [(&'static str, &Option<RateClaim>); 3] {
+        let r = &self.cert.rates;
+        [
+            ("rates.contraction", &r.contraction),
+            ("rates.periodic", &r.periodic),
+            ("rates.lyapunov", &r.lyapunov),
+        ]
+    }
+
+    fn any_transition_claim(&self) -> bool {
+        self.cert.rates.gramian.is_some()
+            || self.contraction_claims().iter().any(|(_, x)| x.is_some())
+    }
+}
+
+/// Reads the certificate file within its size limit and parses it (exit 2 when it is not
+/// UTF-8 JSON of this format, naming the line and column, or not of this schema).
+fn read_certificate(
+    path: &Path,
+    policy: &InputPolicy,
+    limits: &WorkLimits,
+) -> Result<Certificate, CheckError> {
     if let Ok(md) = std::fs::metadata(path) {
         if md.is_file() && md.len() > limits.certificate_bytes {
             return Err(
@@ -213,23 +319,6 @@ pub fn check_certificate_with(
             ),
         )
     })?;
-    let mut c = Claims {
-        results: Vec::new(),
-        rates: Vec::new(),
-        settle: Vec::new(),
-    };
-    let report = |c: Claims, requirements: Vec<RequirementResult>| CheckReport {
-        certificate: path.to_path_buf(),
-        results: c.results,
-        requirements,
-    };
-    // Where the check stops early, no claim counts for a requirement.
-    let unevaluated = |net: &Network| -> Vec<RequirementResult> {
-        requirements::verdicts(&net.require, net.signals.periodic, &[], &[])
-            .iter()
-            .map(RequirementResult::of)
-            .collect()
-    };
     if cert.schema != SCHEMA {
         return Err(InputError::field(
             path,
@@ -242,40 +331,32 @@ pub fn check_certificate_with(
         )
         .into());
     }
-    let base = path.parent().unwrap_or(Path::new("."));
+    Ok(cert)
+}
 
-    // Inputs: unchanged bytes, then the model from them.
-    let mut network_path = None;
-    let mut inputs_ok = true;
-    // Every path is admitted before any file is read.
-    if let Some(confinement) = &policy.confinement {
-        for input in &cert.inputs {
-            confinement.admit(&base.join(&input.path), &input.path)?;
-        }
-    }
-    for input in &cert.inputs {
-        let p = base.join(&input.path);
-        let bytes = model::read_input(&p, "input", policy.max_bytes)?;
-        let digest = pecert_core::model::signals::hex(&Sha256::digest(&bytes));
-        inputs_ok &= c.push(
-            format!("input {} ({}) unchanged", input.path, input.role),
-            (digest != input.sha256).then(|| {
-                format!(
-                    "SHA-256 is {digest}, certificate says {}",
-                    model::excerpt(&input.sha256)
-                )
-            }),
-        );
-        if input.role == "network" {
-            network_path = Some(p);
-        }
-    }
-    let Some(network_path) = network_path else {
-        return Err(InputError::field(path, "inputs", None, "no input with role `network`").into());
+/// The model of a certificate, or where its reading stopped.
+enum Loaded {
+    /// An input changed, or the model was not read from certified bytes: nothing more is
+    /// checked (and no requirement gets a verdict).
+    Stopped,
+    /// Read from the certified bytes but not the certificate's (its `name`, or a re-pointed
+    /// signals file): every requirement is unmet.
+    Refused(Network),
+    Model(Network),
+}
+
+/// The inputs: each named file unchanged (SHA-256), then the model parsed from exactly those
+/// bytes, within the work limits ([`guard`]).
+fn load_certified(
+    c: &mut Claims,
+    path: &Path,
+    cert: &Certificate,
+    policy: &InputPolicy,
+    limits: &WorkLimits,
+) -> Result<Loaded, CheckError> {
+    let Some(network_path) = check_digests(c, path, cert, policy)? else {
+        return Ok(Loaded::Stopped);
     };
-    if !inputs_ok {
-        return Ok(report(c, Vec::new()));
-    }
     // The model is parsed only from certified bytes: each file load_network reads (the
     // network file, then the signals file it names) is admitted, read and hashed here first.
     let mut uncertified = false;
@@ -308,11 +389,11 @@ pub fn check_certificate_with(
         Ok(net) => net,
         Err(_) if uncertified => {
             c.push(PARSED_CLAIM.to_string(), Some(PARSED_REFUSAL.to_string()));
-            return Ok(report(c, Vec::new()));
+            return Ok(Loaded::Stopped);
         }
         Err(e) => return Err(e.into()),
     };
-    guard(path, &cert, &net, limits)?;
+    guard(path, cert, &net, limits)?;
     // The bytes the model was parsed from must be the certified ones (network and the signals
     // file it names): this closes both a re-pointed `signals.file` and a change between reads.
     let parsed_ok = net
@@ -337,11 +418,59 @@ pub fn check_certificate_with(
         })
     };
     if !c.push(PARSED_CLAIM.to_string(), refusal) {
-        return Ok(report(c, unevaluated(&net)));
+        return Ok(Loaded::Refused(net));
     }
-    let a = &cert.assumptions;
+    Ok(Loaded::Model(net))
+}
 
-    // Assumptions that must match the inputs.
+/// The inputs the certificate names, each admitted by the policy, read and hashed: one claim
+/// per input (unchanged bytes). The network file's path when every input is unchanged.
+fn check_digests(
+    c: &mut Claims,
+    path: &Path,
+    cert: &Certificate,
+    policy: &InputPolicy,
+) -> Result<Option<PathBuf>, CheckError> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    let mut network_path = None;
+    let mut inputs_ok = true;
+    // Every path is admitted before any file is read.
+    if let Some(confinement) = &policy.confinement {
+        for input in &cert.inputs {
+            confinement.admit(&base.join(&input.path), &input.path)?;
+        }
+    }
+    for input in &cert.inputs {
+        let p = base.join(&input.path);
+        let bytes = model::read_input(&p, "input", policy.max_bytes)?;
+        let digest = pecert_core::model::signals::hex(&Sha256::digest(&bytes));
+        inputs_ok &= c.push(
+            format!("input {} ({}) unchanged", input.path, input.role),
+            (digest != input.sha256).then(|| {
+                format!(
+                    "SHA-256 is {digest}, certificate says {}",
+                    model::excerpt(&input.sha256)
+                )
+            }),
+        );
+        if input.role == "network" {
+            network_path = Some(p);
+        }
+    }
+    let Some(network_path) = network_path else {
+        return Err(InputError::field(path, "inputs", None, "no input with role `network`").into());
+    };
+    Ok(inputs_ok.then_some(network_path))
+}
+
+/// The assumptions that must match the inputs: hold and periodicity, the band, the tree, the
+/// gain and the window. `None` (every requirement unmet) when one is refused.
+fn check_assumptions(
+    c: &mut Claims,
+    cert: &Certificate,
+    net: &Network,
+) -> Option<(Vec<usize>, Interval, Interval)> {
+    let a = &cert.assumptions;
     let periodic = net.signals.periodic;
     let mut assumptions_ok = c.push(
         format!("assumption: hold = {}, periodic = {}", a.hold, a.periodic),
@@ -358,7 +487,7 @@ pub fn check_certificate_with(
         (a.uncertainty != file_band)
             .then(|| format!("the network file says: {}", band_words(file_band))),
     );
-    let tree = tree_indices(&net, &a.tree);
+    let tree = tree_indices(net, &a.tree);
     assumptions_ok &= c.push(
         format!("assumption: tree {} is a spanning tree", a.tree.join(",")),
         tree.as_ref().err().cloned(),
@@ -384,50 +513,45 @@ pub fn check_certificate_with(
         }),
     );
     if !assumptions_ok {
-        return Ok(report(c, unevaluated(&net)));
+        return None;
     }
-    let (tree, gain, window) = (
-        tree.expect("checked"),
-        gain.expect("checked"),
-        window.expect("checked"),
-    );
-    let coords = TreeCoords::new(&net.graph, &tree);
-    let p = coords.p();
+    Some((tree.ok()?, gain?, window?))
+}
 
-    // The list of bounds asked for (absent in older certificates) against the claims present.
+/// The list of bounds asked for (absent in older certificates) against the claims present.
+fn check_bounds_record(c: &mut Claims, cert: &Certificate) {
     if let Some(record) = &cert.bounds {
         c.push(
             format!(
                 "bounds: the claims are the ones asked for ({})",
                 model::excerpt(&record.asked.join(","))
             ),
-            bounds_refusal(record, &cert),
+            bounds_refusal(record, cert),
         );
     }
+}
 
-    // λ(Λ), then the PE constants over all window starts, then the paper's rate from them.
+/// `λ(Λ)`, then the PE constants over all window starts, the notes, and the paper's rate
+/// from them (`paper`, and `paper_best` with its own tree, window and constants). Returns
+/// whether the `lambda` claims hold (the gramian rate depends on them).
+fn check_pe_claims(c: &mut Claims, x: &Setting<'_>) -> bool {
+    let (cert, net, periodic) = (x.cert, x.net, x.periodic());
+    let (gain, window, p) = (x.gain, x.window, x.coords.p());
+    let pb = x.window_problem();
     let l = &cert.lambda;
-    let lambda_ok = prove_lambda(&mut c, "", &coords, l);
-    let cum = CumulativeIntegrals::new(&net.signals);
-    let pb = WindowProblem {
-        cum: &cum,
-        coords: &coords,
-        window,
-    };
+    let lambda_ok = prove_lambda(c, "", x.coords, l);
     let pe = &cert.pe;
-    let pe_ok = prove_pe(&mut c, "", &pb, pe);
-    words_of_notes(&mut c, &cert, &net, &pb);
+    let pe_ok = prove_pe(c, "", &pb, pe);
+    words_of_notes(c, cert, net, &pb);
     if let Some(claim) = &cert.rates.paper {
         let refusal = paper_refusal(claim, lambda_ok && pe_ok, gain, l, pe, p, window);
         let words = statements::paper(periodic);
-        push_rate(&mut c, "rates.paper", claim, &words, refusal);
+        push_rate(c, "rates.paper", claim, &words, refusal);
     }
-
-    // The paper's formula for another tree and window: its own constants, proved alike.
     if let Some(claim) = &cert.rates.paper_best {
         let (refusal, words) = match &claim.witness {
             Some(Witness::PaperBest(w)) => (
-                paper_best_refusal(&mut c, claim, w, &net, &cum, gain, horizon),
+                paper_best_refusal(c, claim, w, net, x.cum, gain, x.horizon()),
                 statements::paper_best(periodic, &w.tree),
             ),
             _ => (
@@ -435,103 +559,113 @@ pub fn check_certificate_with(
                 claim.statement.clone(),
             ),
         };
-        push_rate(&mut c, "rates.paper_best", claim, &words, refusal);
+        push_rate(c, "rates.paper_best", claim, &words, refusal);
     }
+    lambda_ok
+}
 
-    // Transition-based rates: one set of grid transitions, re-enclosed from the inputs.
-    let contraction_claims = [
-        ("rates.contraction", &cert.rates.contraction),
-        ("rates.periodic", &cert.rates.periodic),
-        ("rates.lyapunov", &cert.rates.lyapunov),
-    ];
-    let any_transition =
-        cert.rates.gramian.is_some() || contraction_claims.iter().any(|(_, x)| x.is_some());
-    // Every segment's held factor once (when they fit), for the windows, the monodromy, the
-    // chain and the settling times: the same enclosures as computing them per product.
-    let factors = if any_transition || !cert.settle.is_empty() {
-        HeldFactors::new(&net.graph, &cum, gain)
-    } else {
-        HeldFactors::none()
-    };
-    if any_transition {
-        // The window claims: the certify window on the grid t_0 + jT (periodic signals: the
-        // q windows of one period when τ = qT exactly, else the monodromy); rates.periodic:
-        // the monodromy over one period.
-        let grid = Grid::for_claims(&cum, window);
-        let w = grid.window;
-        let phi: Vec<_> = grid
-            .starts
-            .iter()
-            .map(|&g| window_transition_with(&net.graph, &cum, gain, g, w, &factors))
-            .collect();
-        // A band: also the centred form (rigor::band), tried where the entrywise proof fails.
-        let centred: Option<Vec<CentredTransition>> = has_band(&cum).then(|| {
-            grid.starts
-                .iter()
-                .map(|&g| centred_window_transition(&net.graph, &cum, gain, g, w))
-                .collect()
-        });
-        let centred = centred.as_deref();
-        // The monodromy (when the grid is not already one period): rates.periodic, and the
-        // alternative of a window claim whose witness covers one grid window.
-        let monodromy = cum
-            .period
-            .filter(|&tau| !(tau == w && grid.starts.len() == 1))
-            .map(|tau| {
-                let t0 = cum.times[0];
-                let phi = vec![window_transition_with(
-                    &net.graph, &cum, gain, t0, tau, &factors,
-                )];
-                let a = vec![on_disagreement(&phi[0])];
-                let ct = has_band(&cum)
-                    .then(|| vec![centred_window_transition(&net.graph, &cum, gain, t0, tau)]);
-                (tau, phi, a, ct)
-            });
-        let one_window = |claim: &RateClaim| match &claim.witness {
-            Some(Witness::Contraction(w)) => w.windows == 1,
-            Some(Witness::Gramian(w)) => w.windows == 1,
-            _ => false,
-        };
-        if let Some(claim) = &cert.rates.gramian {
-            let refusal = if !lambda_ok {
-                Some("depends on a refused lambda claim".to_string())
-            } else {
-                match &monodromy {
-                    Some((tau, pm, _, cm)) if one_window(claim) => {
-                        gramian_refusal(claim, &net, &coords, pm, cm.as_deref(), l, *tau, 2)
-                    }
-                    _ => gramian_refusal(claim, &net, &coords, &phi, centred, l, w, grid.waits),
-                }
-            };
-            let words = statements::gramian(periodic);
-            push_rate(&mut c, "rates.gramian", claim, &words, refusal);
-        }
-        let a: Vec<_> = phi.iter().map(on_disagreement).collect();
-        let g0 = euclidean_metric(net.graph.n());
-        for (name, claim) in contraction_claims {
-            let Some(claim) = claim else { continue };
-            let key = name.trim_start_matches("rates.");
-            if let Some(Witness::Chain(w)) = &claim.witness {
-                let refusal = match verify_chain_with(&net.graph, &cum, gain, w, &factors) {
-                    Ok((rate, constant)) => rate_refusal(claim, rate, constant),
-                    Err(reason) => Some(reason),
-                };
-                let words = statements::chain(key, periodic, w.rhos.len());
-                push_rate(&mut c, name, claim, &words, refusal);
-                continue;
-            }
-            let refusal = match &monodromy {
-                Some((tau, _, am, cm)) if name == "rates.periodic" || one_window(claim) => {
-                    contraction_refusal(name, claim, am, cm.as_deref(), &g0, *tau, 2, periodic)
-                }
-                _ => contraction_refusal(name, claim, &a, centred, &g0, w, grid.waits, periodic),
-            };
-            let words = statements::contraction(key, periodic);
-            push_rate(&mut c, name, claim, &words, refusal);
-        }
+/// The transition-based rates (`gramian`, `contraction`, `periodic`, `lyapunov`): one set of
+/// grid transitions, re-enclosed from the inputs, and the monodromy where needed.
+fn check_transition_claims(
+    c: &mut Claims,
+    x: &Setting<'_>,
+    lambda_ok: bool,
+    factors: &HeldFactors,
+) {
+    if !x.any_transition_claim() {
+        return;
     }
-    for (i, claim) in cert.settle.iter().enumerate() {
-        let refusal = settle_refusal(claim, &net, &cum, gain, &factors, limits);
+    let (cert, net, cum, gain, periodic) = (x.cert, x.net, x.cum, x.gain, x.periodic());
+    let (coords, l, window) = (x.coords, &cert.lambda, x.window);
+    let contraction_claims = x.contraction_claims();
+    // The window claims: the certify window on the grid t_0 + jT (periodic signals: the
+    // q windows of one period when τ = qT exactly, else the monodromy); rates.periodic:
+    // the monodromy over one period.
+    let grid = Grid::for_claims(cum, window);
+    let w = grid.window;
+    let phi: Vec<_> = grid
+        .starts
+        .iter()
+        .map(|&g| window_transition_with(&net.graph, cum, gain, g, w, factors))
+        .collect();
+    // A band: also the centred form (rigor::band), tried where the entrywise proof fails.
+    let centred: Option<Vec<CentredTransition>> = has_band(cum).then(|| {
+        grid.starts
+            .iter()
+            .map(|&g| centred_window_transition(&net.graph, cum, gain, g, w))
+            .collect()
+    });
+    let centred = centred.as_deref();
+    // The monodromy (when the grid is not already one period): rates.periodic, and the
+    // alternative of a window claim whose witness covers one grid window.
+    let monodromy = cum
+        .period
+        .filter(|&tau| !(tau == w && grid.starts.len() == 1))
+        .map(|tau| {
+            let t0 = cum.times[0];
+            let phi = vec![window_transition_with(
+                &net.graph, cum, gain, t0, tau, factors,
+            )];
+            let a = vec![on_disagreement(&phi[0])];
+            let ct = has_band(cum)
+                .then(|| vec![centred_window_transition(&net.graph, cum, gain, t0, tau)]);
+            (tau, phi, a, ct)
+        });
+    let one_window = |claim: &RateClaim| match &claim.witness {
+        Some(Witness::Contraction(w)) => w.windows == 1,
+        Some(Witness::Gramian(w)) => w.windows == 1,
+        _ => false,
+    };
+    if let Some(claim) = &cert.rates.gramian {
+        let refusal = if !lambda_ok {
+            Some("depends on a refused lambda claim".to_string())
+        } else {
+            match &monodromy {
+                Some((tau, pm, _, cm)) if one_window(claim) => {
+                    gramian_refusal(claim, net, coords, pm, cm.as_deref(), l, *tau, 2)
+                }
+                _ => gramian_refusal(claim, net, coords, &phi, centred, l, w, grid.waits),
+            }
+        };
+        let words = statements::gramian(periodic);
+        push_rate(c, "rates.gramian", claim, &words, refusal);
+    }
+    let a: Vec<_> = phi.iter().map(on_disagreement).collect();
+    let g0 = euclidean_metric(net.graph.n());
+    for (name, claim) in contraction_claims {
+        let Some(claim) = claim else { continue };
+        let key = name.trim_start_matches("rates.");
+        if let Some(Witness::Chain(w)) = &claim.witness {
+            let refusal = match verify_chain_with(&net.graph, cum, gain, w, factors) {
+                Ok((rate, constant)) => rate_refusal(claim, rate, constant),
+                Err(reason) => Some(reason),
+            };
+            let words = statements::chain(key, periodic, w.rhos.len());
+            push_rate(c, name, claim, &words, refusal);
+            continue;
+        }
+        let refusal = match &monodromy {
+            Some((tau, _, am, cm)) if name == "rates.periodic" || one_window(claim) => {
+                contraction_refusal(name, claim, am, cm.as_deref(), &g0, *tau, 2, periodic)
+            }
+            _ => contraction_refusal(name, claim, &a, centred, &g0, w, grid.waits, periodic),
+        };
+        let words = statements::contraction(key, periodic);
+        push_rate(c, name, claim, &words, refusal);
+    }
+}
+
+/// The settling-time claims, each re-proved on its own grid; the ones that hold are kept
+/// for the envelope and the requirements.
+fn check_settle_claims(
+    c: &mut Claims,
+    x: &Setting<'_>,
+    factors: &HeldFactors,
+    limits: &WorkLimits,
+) {
+    let periodic = x.periodic();
+    for (i, claim) in x.cert.settle.iter().enumerate() {
+        let refusal = settle_refusal(claim, x.net, x.cum, x.gain, factors, limits);
         let words = statements::settle(i, periodic, claim.time.lower > 0.0);
         let refusal = refusal
             .or_else(|| words_refusal(&claim.statement, &words).map(|r| format!("statement: {r}")));
@@ -546,29 +680,41 @@ pub fn check_certificate_with(
             c.settle.push(i);
         }
     }
+}
 
-    let mut envelope_held = false;
-    if let Some(env) = &cert.envelope {
-        let refusal = envelope_refusal(env, &cert.settle, &c.settle).or_else(|| {
-            words_refusal(
-                &env.statement,
-                &statements::envelope(periodic, env.rate.is_some()),
-            )
-            .map(|r| format!("statement: {r}"))
-        });
-        let rate = env.rate.map_or(String::new(), |r| {
-            format!(", rate ≥ {} with constant ≤ {}", r.rate, r.constant)
-        });
-        envelope_held = c.push(
-            format!(
-                "envelope: E(τ) at {} points, composed from the settle claims{rate}",
-                env.points.len()
-            ),
-            refusal,
-        );
-    }
+/// The envelope, composed from the settle claims that hold. Returns whether it holds.
+fn check_envelope(c: &mut Claims, x: &Setting<'_>) -> bool {
+    let (cert, periodic) = (x.cert, x.periodic());
+    let Some(env) = &cert.envelope else {
+        return false;
+    };
+    let refusal = envelope_refusal(env, &cert.settle, &c.settle).or_else(|| {
+        words_refusal(
+            &env.statement,
+            &statements::envelope(periodic, env.rate.is_some()),
+        )
+        .map(|r| format!("statement: {r}"))
+    });
+    let rate = env.rate.map_or(String::new(), |r| {
+        format!(", rate ≥ {} with constant ≤ {}", r.rate, r.constant)
+    });
+    c.push(
+        format!(
+            "envelope: E(τ) at {} points, composed from the settle claims{rate}",
+            env.points.len()
+        ),
+        refusal,
+    )
+}
 
-    // Requirements: the network file's, with the verdicts the accepted claims give.
+/// The network file's requirements, with the verdicts the accepted claims give; the
+/// certificate's recorded verdicts must agree with them.
+fn check_requirements(
+    c: &mut Claims,
+    x: &Setting<'_>,
+    envelope_held: bool,
+) -> Vec<RequirementResult> {
+    let (cert, net, periodic) = (x.cert, x.net, x.periodic());
     let envelope_rate = cert
         .envelope
         .as_ref()
@@ -594,8 +740,7 @@ pub fn check_certificate_with(
             verdicts_refusal(&cert.requirements, &derived, &rates, &settle),
         );
     }
-    let derived = derived.iter().map(RequirementResult::of).collect();
-    Ok(report(c, derived))
+    derived.iter().map(RequirementResult::of).collect()
 }
 
 /// Refuses recorded requirement verdicts that are not the network file's requirements with
@@ -750,34 +895,44 @@ fn guard(
     limits: &WorkLimits,
 ) -> Result<(), InputError> {
     limits.check_network(net)?;
-    let magnitude = |field: &str, x: f64| -> Result<(), InputError> {
-        if x.is_finite() && x.abs() <= CERT_MAGNITUDE {
-            Ok(())
-        } else {
-            Err(InputError::field(
-                path,
-                field,
-                None,
-                format!(
-                    "{} is beyond the magnitude limit 1e101 of a certificate's times, windows \
-                     and gains (ten times that of the inputs; such a claim cannot be checked \
-                     without overflow)",
-                    num_text(x)
-                ),
-            ))
-        }
-    };
+    guard_magnitudes(path, cert)?;
+    guard_transitions(path, cert, net, limits)?;
+    guard_settle(path, cert, net, limits)?;
+    guard_envelope(path, cert)
+}
+
+/// Refuses (exit 2) a time, window or gain of the certificate beyond [`CERT_MAGNITUDE`].
+fn magnitude(path: &Path, field: &str, x: f64) -> Result<(), InputError> {
+    if x.is_finite() && x.abs() <= CERT_MAGNITUDE {
+        Ok(())
+    } else {
+        Err(InputError::field(
+            path,
+            field,
+            None,
+            format!(
+                "{} is beyond the magnitude limit 1e101 of a certificate's times, windows \
+                 and gains (ten times that of the inputs; such a claim cannot be checked \
+                 without overflow)",
+                num_text(x)
+            ),
+        ))
+    }
+}
+
+/// The magnitudes of the assumptions and of the PE witnesses' window starts.
+fn guard_magnitudes(path: &Path, cert: &Certificate) -> Result<(), InputError> {
     let a = &cert.assumptions;
     for (field, b) in [
         ("assumptions.gain", &a.gain),
         ("assumptions.window", &a.window),
     ] {
-        magnitude(&format!("{field}.lower"), b.lower)?;
-        magnitude(&format!("{field}.upper"), b.upper)?;
+        magnitude(path, &format!("{field}.lower"), b.lower)?;
+        magnitude(path, &format!("{field}.upper"), b.upper)?;
     }
     let starts = |prefix: &str, pe: &PeClaims| -> Result<(), InputError> {
-        magnitude(&format!("{prefix}pe.mu1.start"), pe.mu1.start)?;
-        magnitude(&format!("{prefix}pe.mu2.start"), pe.mu2.start)
+        magnitude(path, &format!("{prefix}pe.mu1.start"), pe.mu1.start)?;
+        magnitude(path, &format!("{prefix}pe.mu2.start"), pe.mu2.start)
     };
     starts("", &cert.pe)?;
     if let Some(Witness::PaperBest(w)) = cert
@@ -787,10 +942,22 @@ fn guard(
         .and_then(|c| c.witness.as_ref())
     {
         let prefix = "rates.paper_best.witness.paper_best.";
-        magnitude(&format!("{prefix}window.lower"), w.window.lower)?;
-        magnitude(&format!("{prefix}window.upper"), w.window.upper)?;
+        magnitude(path, &format!("{prefix}window.lower"), w.window.lower)?;
+        magnitude(path, &format!("{prefix}window.upper"), w.window.upper)?;
         starts(prefix, &w.pe)?;
     }
+    Ok(())
+}
+
+/// The grid windows and held-factor entries the transition claims need, and the pieces of a
+/// chain witness.
+fn guard_transitions(
+    path: &Path,
+    cert: &Certificate,
+    net: &Network,
+    limits: &WorkLimits,
+) -> Result<(), InputError> {
+    let a = &cert.assumptions;
     let claims = [
         ("rates.gramian", &cert.rates.gramian),
         ("rates.contraction", &cert.rates.contraction),
@@ -832,13 +999,33 @@ fn guard(
             ),
         )?;
     }
-    // Settling times: the grid's cells and the steps to the claimed time, n³ + 2000 work
-    // each (the limit's unit).
+    for (name, claim) in claims {
+        if let Some(Witness::Chain(w)) = claim.as_ref().and_then(|c| c.witness.as_ref()) {
+            limits.require(
+                "chain_pieces",
+                w.pieces() as f64,
+                path,
+                &format!("{name}.witness.chain.breaks"),
+                &format!("a chain of {} pieces", w.pieces()),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Settling times: the grid's cells and the steps to the claimed time, n³ + 2000 work each
+/// (the limit's unit).
+fn guard_settle(
+    path: &Path,
+    cert: &Certificate,
+    net: &Network,
+    limits: &WorkLimits,
+) -> Result<(), InputError> {
     let n3 = (net.graph.n() as f64).powi(3) + 2000.0;
     for (i, claim) in cert.settle.iter().enumerate() {
         let field = format!("settle[{i}]");
-        magnitude(&format!("{field}.time.upper"), claim.time.upper)?;
-        magnitude(&format!("{field}.time.lower"), claim.time.lower)?;
+        magnitude(path, &format!("{field}.time.upper"), claim.time.upper)?;
+        magnitude(path, &format!("{field}.time.lower"), claim.time.lower)?;
         let k = claim.witness.substeps.max(1) as f64;
         let sig = &net.signals;
         let cells = sig.len() as f64 * k;
@@ -874,6 +1061,11 @@ fn guard(
             )?;
         }
     }
+    Ok(())
+}
+
+/// The envelope's points and the settle claims each composes, within their limits.
+fn guard_envelope(path: &Path, cert: &Certificate) -> Result<(), InputError> {
     if let Some(env) = &cert.envelope {
         if env.points.len() > MAX_POINTS {
             return Err(InputError::field(
@@ -898,17 +1090,6 @@ fn guard(
                     ),
                 ));
             }
-        }
-    }
-    for (name, claim) in claims {
-        if let Some(Witness::Chain(w)) = claim.as_ref().and_then(|c| c.witness.as_ref()) {
-            limits.require(
-                "chain_pieces",
-                w.pieces() as f64,
-                path,
-                &format!("{name}.witness.chain.breaks"),
-                &format!("a chain of {} pieces", w.pieces()),
-            )?;
         }
     }
     Ok(())

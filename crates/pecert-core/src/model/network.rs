@@ -174,133 +174,12 @@ pub fn load_network_from(
 
     let graph = src.graph(raw.nodes.as_ref(), raw.edges.as_ref())?;
     if let Some(l) = limits {
-        for (name, count, span) in [
-            ("nodes", graph.n(), raw.nodes.as_ref().map(|x| x.span())),
-            ("edges", graph.m(), raw.edges.as_ref().map(|x| x.span())),
-        ] {
-            l.allow(name, count as f64).map_err(|e| {
-                InputError::field(
-                    path,
-                    name,
-                    span.map(|s| src.line_of(s)),
-                    format!("the network has {count} {name}: {e}"),
-                )
-            })?;
-        }
+        src.check_size(l, &graph, &raw)?;
     }
-
     let sig_raw = src.required(raw.signals.as_ref(), "signals", None)?;
-    let sig_line = src.line_of(sig_raw.span());
-    let sig = sig_raw.get_ref();
-    let file_raw = src.required(sig.file.as_ref(), "signals.file", Some(sig_line))?;
-    if file_raw.get_ref().trim().is_empty() {
-        return Err(src.field_at("signals.file", file_raw.span(), "must name a file"));
-    }
-    let hold = match &sig.hold {
-        None => Hold::Zoh,
-        Some(h) if h.get_ref() == "zoh" => Hold::Zoh,
-        Some(h) => {
-            return Err(src.field_at(
-                "signals.hold",
-                h.span(),
-                format!(
-                    "unknown hold `{}`; the only hold model is \"zoh\"",
-                    excerpt(h.get_ref())
-                ),
-            ))
-        }
-    };
-    let end_raw = src.required(sig.end.as_ref(), "signals.end", Some(sig_line))?;
-    let end = src.number(end_raw, "signals.end")?;
-    if end.nearest.abs() > super::signals::MAX_MAGNITUDE {
-        return Err(src.field_at(
-            "signals.end",
-            end_raw.span(),
-            format!(
-                "end = {} is too large: times must be at most 1e100 in magnitude (rescale \
-                 the time axis), so that integrals and window counts stay finite",
-                excerpt(src.slice(end_raw.span()))
-            ),
-        ));
-    }
-    let periodic = *src
-        .required(sig.periodic.as_ref(), "signals.periodic", Some(sig_line))?
-        .get_ref();
-    let uncertainty = match &sig.uncertainty {
-        None => None,
-        Some(u) => {
-            let r = src.number(u, "signals.uncertainty")?;
-            if is_negative(&r) || r.nearest > MAX_UNCERTAINTY {
-                return Err(src.field_at(
-                    "signals.uncertainty",
-                    u.span(),
-                    format!(
-                        "the relative band must be ≥ 0 and ≤ 1, i.e. in [0, 1] (a weight w \
-                         is then known to lie in [w(1 − r), w(1 + r)]), found {}",
-                        excerpt(src.slice(u.span()))
-                    ),
-                ));
-            }
-            Some(r)
-        }
-    };
-
-    let written = PathBuf::from(file_raw.get_ref());
-    let folder = path.parent().unwrap_or(Path::new(""));
-    let resolved = folder.join(&written);
-    let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
-    let mut stream = read(&resolved, InputRole::Signals)?;
-    let max_samples = limits.map_or(u64::MAX, |l| l.samples);
-    let hint = stream.len_hint();
-    let samples = parse_samples_from(&resolved, &mut stream, &edge_names, max_samples, hint);
-    if stream.over_cap() {
-        // The parser's error would only say that reading stopped; say why.
-        return Err(stream.fail(std::io::Error::other("too large")));
-    }
-    let samples = samples?;
-    let sig_sha = stream.finish()?;
-    let file_name = resolved.display().to_string();
-
-    if let (Some(u), true) = (&sig.uncertainty, samples.banded) {
-        return Err(src.field_at(
-            "signals.uncertainty",
-            u.span(),
-            format!(
-                "a relative band cannot be combined with the `_lo`/`_hi` columns of {file_name}; \
-                 give the uncertainty one way only"
-            ),
-        ));
-    }
-    let last = *samples.times.last().expect("at least one sample");
-    let last_line = *samples.lines.last().expect("at least one sample");
-    if end.enclosure.inf() <= last.enclosure.sup() {
-        return Err(src.field_at(
-            "signals.end",
-            end_raw.span(),
-            format!(
-                "end = {} must be after the last sample t = {} ({file_name} line {last_line})",
-                excerpt(src.slice(end_raw.span())),
-                last.nearest
-            ),
-        ));
-    }
-    let weights = match &uncertainty {
-        None => samples.weights,
-        Some(r) => samples.weights.map(|w| relative_band(w, r.enclosure)),
-    };
-    let end_exact = SmallDecimal::parse(src.slice(end_raw.span()));
-    let lengths = segment_lengths(&samples.times, &samples.exact_times, end, end_exact);
-    let signals = Signals {
-        file: resolved,
-        hold,
-        periodic,
-        times: samples.times,
-        end,
-        lengths,
-        weights: weights.shared(),
-        uncertainty,
-    };
-
+    let header = src.signals_header(sig_raw)?;
+    let written = PathBuf::from(header.file.get_ref());
+    let (signals, sig_sha) = src.read_signals(&header, &graph, read, limits)?;
     let mut net = Network {
         name: name.get_ref().clone(),
         path: path.to_path_buf(),
@@ -322,7 +201,194 @@ pub fn load_network_from(
     };
 
     if let Some(c) = &raw.certify {
-        let c = c.get_ref();
+        src.certify_section(&mut net, c.get_ref())?;
+    }
+    if let Some(r) = &raw.require {
+        net.require = src.require(r)?;
+    }
+    Ok(net)
+}
+
+/// The `[signals]` table as written, checked before its file is read.
+struct SignalsHeader<'r> {
+    file: &'r Spanned<String>,
+    hold: Hold,
+    end: Decimal,
+    end_span: Range<usize>,
+    periodic: bool,
+    uncertainty: Option<(Decimal, Range<usize>)>,
+}
+
+impl<'a> Source<'a> {
+    /// The graph's size within the limits `nodes` and `edges`.
+    fn check_size(
+        &self,
+        l: &WorkLimits,
+        graph: &Graph,
+        raw: &RawNetwork,
+    ) -> Result<(), InputError> {
+        let (src, path) = (self, self.path);
+        for (name, count, span) in [
+            ("nodes", graph.n(), raw.nodes.as_ref().map(|x| x.span())),
+            ("edges", graph.m(), raw.edges.as_ref().map(|x| x.span())),
+        ] {
+            l.allow(name, count as f64).map_err(|e| {
+                InputError::field(
+                    path,
+                    name,
+                    span.map(|s| src.line_of(s)),
+                    format!("the network has {count} {name}: {e}"),
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The `[signals]` table: file, hold, end, periodicity and relative band.
+    fn signals_header<'r>(
+        &self,
+        sig_raw: &'r Spanned<RawSignals>,
+    ) -> Result<SignalsHeader<'r>, InputError> {
+        let src = self;
+        let sig_line = src.line_of(sig_raw.span());
+        let sig = sig_raw.get_ref();
+        let file_raw = src.required(sig.file.as_ref(), "signals.file", Some(sig_line))?;
+        if file_raw.get_ref().trim().is_empty() {
+            return Err(src.field_at("signals.file", file_raw.span(), "must name a file"));
+        }
+        let hold = match &sig.hold {
+            None => Hold::Zoh,
+            Some(h) if h.get_ref() == "zoh" => Hold::Zoh,
+            Some(h) => {
+                return Err(src.field_at(
+                    "signals.hold",
+                    h.span(),
+                    format!(
+                        "unknown hold `{}`; the only hold model is \"zoh\"",
+                        excerpt(h.get_ref())
+                    ),
+                ))
+            }
+        };
+        let end_raw = src.required(sig.end.as_ref(), "signals.end", Some(sig_line))?;
+        let end = src.number(end_raw, "signals.end")?;
+        if end.nearest.abs() > super::signals::MAX_MAGNITUDE {
+            return Err(src.field_at(
+                "signals.end",
+                end_raw.span(),
+                format!(
+                    "end = {} is too large: times must be at most 1e100 in magnitude (rescale \
+                 the time axis), so that integrals and window counts stay finite",
+                    excerpt(src.slice(end_raw.span()))
+                ),
+            ));
+        }
+        let periodic = *src
+            .required(sig.periodic.as_ref(), "signals.periodic", Some(sig_line))?
+            .get_ref();
+        let uncertainty = match &sig.uncertainty {
+            None => None,
+            Some(u) => {
+                let r = src.number(u, "signals.uncertainty")?;
+                if is_negative(&r) || r.nearest > MAX_UNCERTAINTY {
+                    return Err(src.field_at(
+                        "signals.uncertainty",
+                        u.span(),
+                        format!(
+                            "the relative band must be ≥ 0 and ≤ 1, i.e. in [0, 1] (a weight w \
+                         is then known to lie in [w(1 − r), w(1 + r)]), found {}",
+                            excerpt(src.slice(u.span()))
+                        ),
+                    ));
+                }
+                Some(r)
+            }
+        };
+
+        Ok(SignalsHeader {
+            file: file_raw,
+            hold,
+            end,
+            end_span: end_raw.span(),
+            periodic,
+            uncertainty: uncertainty.map(|r| (r, sig.uncertainty.as_ref().expect("given").span())),
+        })
+    }
+
+    /// Reads the signals file the header names (streamed, within the limit `samples`) and
+    /// builds the held signals, with the header's band and end; also the file's SHA-256.
+    fn read_signals(
+        &self,
+        header: &SignalsHeader<'_>,
+        graph: &Graph,
+        read: &mut ReadInput<'_>,
+        limits: Option<&WorkLimits>,
+    ) -> Result<(Signals, String), InputError> {
+        let (src, path) = (self, self.path);
+        let (end, end_span) = (header.end, header.end_span.clone());
+        let uncertainty = header.uncertainty.as_ref().map(|(r, _)| *r);
+        let written = PathBuf::from(header.file.get_ref());
+        let folder = path.parent().unwrap_or(Path::new(""));
+        let resolved = folder.join(&written);
+        let edge_names: Vec<String> = graph.edges.iter().map(|e| e.name.clone()).collect();
+        let mut stream = read(&resolved, InputRole::Signals)?;
+        let max_samples = limits.map_or(u64::MAX, |l| l.samples);
+        let hint = stream.len_hint();
+        let samples = parse_samples_from(&resolved, &mut stream, &edge_names, max_samples, hint);
+        if stream.over_cap() {
+            // The parser's error would only say that reading stopped; say why.
+            return Err(stream.fail(std::io::Error::other("too large")));
+        }
+        let samples = samples?;
+        let sig_sha = stream.finish()?;
+        let file_name = resolved.display().to_string();
+
+        if let (Some((_, u)), true) = (&header.uncertainty, samples.banded) {
+            return Err(src.field_at(
+                "signals.uncertainty",
+                u.clone(),
+                format!(
+                "a relative band cannot be combined with the `_lo`/`_hi` columns of {file_name}; \
+                 give the uncertainty one way only"
+            ),
+            ));
+        }
+        let last = *samples.times.last().expect("at least one sample");
+        let last_line = *samples.lines.last().expect("at least one sample");
+        if end.enclosure.inf() <= last.enclosure.sup() {
+            return Err(src.field_at(
+                "signals.end",
+                end_span.clone(),
+                format!(
+                    "end = {} must be after the last sample t = {} ({file_name} line {last_line})",
+                    excerpt(src.slice(end_span.clone())),
+                    last.nearest
+                ),
+            ));
+        }
+        let weights = match &uncertainty {
+            None => samples.weights,
+            Some(r) => samples.weights.map(|w| relative_band(w, r.enclosure)),
+        };
+        let end_exact = SmallDecimal::parse(src.slice(end_span.clone()));
+        let lengths = segment_lengths(&samples.times, &samples.exact_times, end, end_exact);
+        let signals = Signals {
+            file: resolved,
+            hold: header.hold,
+            periodic: header.periodic,
+            times: samples.times,
+            end,
+            lengths,
+            weights: weights.shared(),
+            uncertainty,
+        };
+
+        Ok((signals, sig_sha))
+    }
+
+    /// The `[certify]` table: the tree and window to certify (each checked against the net).
+    fn certify_section(&self, net: &mut Network, c: &RawCertify) -> Result<(), InputError> {
+        let (src, path) = (self, self.path);
         if let Some(tree) = &c.tree {
             let names: Vec<String> = tree.get_ref().iter().map(|s| s.get_ref().clone()).collect();
             let lines: Vec<usize> = tree
@@ -351,11 +417,8 @@ pub fn load_network_from(
             )?;
             net.certify.window = Some(window);
         }
+        Ok(())
     }
-    if let Some(r) = &raw.require {
-        net.require = src.require(r)?;
-    }
-    Ok(net)
 }
 
 /// Maps tree edge names to edge indices (in the order given) and checks that they form a

@@ -113,7 +113,61 @@ pub fn parse_samples_from<R: std::io::Read>(
         .flexible(true)
         .trim(csv::Trim::All)
         .from_reader(LineLog::new(source));
-    let csv_err = |e: csv::Error| match e.position() {
+    let (names, header_line, layout) = read_header(&mut reader, file, edges)?;
+    let mut out = Samples {
+        times: Vec::new(),
+        weights: WeightTable::new(edges.len()),
+        banded: layout.banded,
+        lines: Vec::new(),
+        exact_times: Vec::new(),
+    };
+    // Rows are split off the stream in batches; the cells of a batch are parsed in parallel
+    // (rayon), then checked and stored in file order, so the first error in the file is the
+    // one reported, whatever the number of threads.
+    let row = RowParser {
+        file,
+        names: &names,
+        layout: &layout,
+    };
+    let mut rows = RowBatches {
+        file,
+        header_line,
+        columns: names.len(),
+        max_samples,
+        first_row_bytes: None,
+        pending: None,
+        at_end: false,
+    };
+    let mut batch: Vec<(csv::ByteRecord, usize)> = Vec::with_capacity(ROW_BATCH);
+    while !rows.at_end {
+        rows.fill(&mut reader, &mut batch, out.times.len())?;
+        if out.times.is_empty() && !batch.is_empty() {
+            // Room for the rows the file's size suggests at the first row's length (the
+            // tables still grow if the rows are shorter), so a large file is not regrown.
+            let rows = (size_hint / rows.first_row_bytes.unwrap_or(1)).min(max_samples);
+            let rows = usize::try_from(rows).unwrap_or(0);
+            out.weights.reserve_rows(rows);
+            out.times.reserve(rows);
+            out.lines.reserve(rows);
+            out.exact_times.reserve(rows);
+        }
+        store_batch(&mut out, &row, &batch)?;
+    }
+    if let Some(e) = rows.pending {
+        return Err(e);
+    }
+    if out.times.is_empty() {
+        return Err(InputError::file(
+            file,
+            "no samples: expected at least one row after the header",
+        ));
+    }
+    Ok(out)
+}
+
+/// A CSV error, located at its line when the reader knows it.
+fn csv_error(file: &Path, e: csv::Error) -> InputError {
+    match e.position() {
         Some(p) => InputError::line(
             file,
             p.line() as usize,
@@ -121,9 +175,21 @@ pub fn parse_samples_from<R: std::io::Read>(
             format!("unreadable CSV: {e}"),
         ),
         None => InputError::file(file, format!("unreadable CSV: {e}")),
-    };
+    }
+}
+
+/// The header row: the column names, its line, and the layout of time, weight and band
+/// columns it gives for `edges` (an error names the column).
+fn read_header<R: std::io::Read>(
+    reader: &mut csv::Reader<LineLog<R>>,
+    file: &Path,
+    edges: &[String],
+) -> Result<(Vec<String>, usize, Layout), InputError> {
     let mut header = csv::ByteRecord::new();
-    if !reader.read_byte_record(&mut header).map_err(csv_err)? {
+    if !reader
+        .read_byte_record(&mut header)
+        .map_err(|e| csv_error(file, e))?
+    {
         return Err(InputError::file(
             file,
             "the file is empty; expected a header row `t,<edge names>`",
@@ -153,46 +219,54 @@ pub fn parse_samples_from<R: std::io::Read>(
         });
         InputError::line(file, header_line, col, msg)
     })?;
+    Ok((names, header_line, layout))
+}
 
-    let mut out = Samples {
-        times: Vec::new(),
-        weights: WeightTable::new(edges.len()),
-        banded: layout.banded,
-        lines: Vec::new(),
-        exact_times: Vec::new(),
-    };
-    // Rows are split off the stream in batches; the cells of a batch are parsed in parallel
-    // (rayon), then checked and stored in file order, so the first error in the file is the
-    // one reported, whatever the number of threads.
-    let row = RowParser {
-        file,
-        names: &names,
-        layout: &layout,
-    };
-    let mut batch: Vec<(csv::ByteRecord, usize)> = Vec::with_capacity(ROW_BATCH);
-    let mut pending: Option<InputError> = None;
-    let mut first_row_bytes = None;
-    let mut at_end = false;
-    while !at_end {
+/// Splits rows off the stream in batches of at most [`ROW_BATCH`], skipping blank lines;
+/// stops at the end, or before a row beyond the limit `samples` or with the wrong number of
+/// columns (that error is `pending`, reported after the rows before it are checked).
+struct RowBatches<'a> {
+    file: &'a Path,
+    header_line: usize,
+    columns: usize,
+    max_samples: u64,
+    /// The first row's length in bytes (for the tables' initial room).
+    first_row_bytes: Option<u64>,
+    pending: Option<InputError>,
+    at_end: bool,
+}
+
+impl RowBatches<'_> {
+    /// Replaces `batch` by the next rows with their lines (`stored` rows are already kept).
+    fn fill<R: std::io::Read>(
+        &mut self,
+        reader: &mut csv::Reader<LineLog<R>>,
+        batch: &mut Vec<(csv::ByteRecord, usize)>,
+        stored: usize,
+    ) -> Result<(), InputError> {
+        let (file, max_samples) = (self.file, self.max_samples);
         batch.clear();
         while batch.len() < ROW_BATCH {
             let mut rec = csv::ByteRecord::new();
-            if !reader.read_byte_record(&mut rec).map_err(csv_err)? {
-                at_end = true;
+            if !reader
+                .read_byte_record(&mut rec)
+                .map_err(|e| csv_error(file, e))?
+            {
+                self.at_end = true;
                 break;
             }
             let line = reader
                 .get_ref()
-                .line_of(&rec, header_line + out.times.len() + batch.len() + 1);
+                .line_of(&rec, self.header_line + stored + batch.len() + 1);
             if rec.len() == 1 && rec.get(0).is_some_and(|c| c.is_empty()) {
                 continue; // a line holding only blanks
             }
-            if first_row_bytes.is_none() {
+            if self.first_row_bytes.is_none() {
                 let start = rec.position().map_or(0, |p| p.byte());
-                first_row_bytes = Some(reader.position().byte().saturating_sub(start).max(1));
+                self.first_row_bytes = Some(reader.position().byte().saturating_sub(start).max(1));
             }
-            if (out.times.len() + batch.len()) as u64 >= max_samples {
-                pending = Some(InputError::line(
+            if (stored + batch.len()) as u64 >= max_samples {
+                self.pending = Some(InputError::line(
                     file,
                     line,
                     None,
@@ -201,81 +275,73 @@ pub fn parse_samples_from<R: std::io::Read>(
                          --limit samples=N if this work is really wanted"
                     ),
                 ));
-            } else if rec.len() != names.len() {
-                pending = Some(InputError::line(
+            } else if rec.len() != self.columns {
+                self.pending = Some(InputError::line(
                     file,
                     line,
                     None,
                     format!(
                         "expected {} columns as in the header, found {}",
-                        names.len(),
+                        self.columns,
                         rec.len()
                     ),
                 ));
             }
-            if pending.is_some() {
-                at_end = true;
+            if self.pending.is_some() {
+                self.at_end = true;
                 break;
             }
             batch.push((rec, line));
         }
-        if out.times.is_empty() && !batch.is_empty() {
-            // Room for the rows the file's size suggests at the first row's length (the
-            // tables still grow if the rows are shorter), so a large file is not regrown.
-            let rows = (size_hint / first_row_bytes.unwrap_or(1)).min(max_samples);
-            let rows = usize::try_from(rows).unwrap_or(0);
-            out.weights.reserve_rows(rows);
-            out.times.reserve(rows);
-            out.lines.reserve(rows);
-            out.exact_times.reserve(rows);
-        }
-        let parsed: Vec<_> = {
-            use rayon::prelude::*;
-            batch
-                .par_iter()
-                .map(|(rec, line)| {
-                    let exact = rec
-                        .get(layout.t)
-                        .and_then(|raw| std::str::from_utf8(raw).ok())
-                        .and_then(SmallDecimal::parse);
-                    (row.time(rec, *line), exact, row.weights(rec, *line))
-                })
-                .collect()
-        };
-        for ((rec, line), (t, exact, w)) in batch.iter().zip(parsed) {
-            let t = t?;
-            if let (Some(prev), Some(&prev_line)) = (out.times.last(), out.lines.last()) {
-                if t.enclosure.inf() <= prev.enclosure.sup() {
-                    return Err(InputError::line(
-                        file,
-                        *line,
-                        None,
-                        format!(
-                            "t = {} is not strictly after t = {} at line {prev_line}; \
+        Ok(())
+    }
+}
+
+/// Parses a batch's cells in parallel, then checks (times strictly increasing) and stores
+/// the rows in file order: the first error in the file is the one reported.
+fn store_batch(
+    out: &mut Samples,
+    row: &RowParser<'_>,
+    batch: &[(csv::ByteRecord, usize)],
+) -> Result<(), InputError> {
+    let (file, layout) = (row.file, row.layout);
+    let parsed: Vec<_> = {
+        use rayon::prelude::*;
+        batch
+            .par_iter()
+            .map(|(rec, line)| {
+                let exact = rec
+                    .get(layout.t)
+                    .and_then(|raw| std::str::from_utf8(raw).ok())
+                    .and_then(SmallDecimal::parse);
+                (row.time(rec, *line), exact, row.weights(rec, *line))
+            })
+            .collect()
+    };
+    for ((rec, line), (t, exact, w)) in batch.iter().zip(parsed) {
+        let t = t?;
+        if let (Some(prev), Some(&prev_line)) = (out.times.last(), out.lines.last()) {
+            if t.enclosure.inf() <= prev.enclosure.sup() {
+                return Err(InputError::line(
+                    file,
+                    *line,
+                    None,
+                    format!(
+                        "t = {} is not strictly after t = {} at line {prev_line}; \
                              times must increase strictly (distinctly, at binary64 precision)",
-                            cell_text(rec, layout.t),
-                            prev.nearest,
-                        ),
-                    ));
-                }
+                        cell_text(rec, layout.t),
+                        prev.nearest,
+                    ),
+                ));
             }
-            let (w, nom) = w?;
-            out.times.push(t);
-            out.weights.push_row(&w, &nom);
-            out.lines.push(*line);
-            out.exact_times.push(exact);
         }
+        let (w, nom) = w?;
+        out.times.push(t);
+        out.weights.push_row(&w, &nom);
+        out.lines.push(*line);
+        out.exact_times.push(exact);
     }
-    if let Some(e) = pending {
-        return Err(e);
-    }
-    if out.times.is_empty() {
-        return Err(InputError::file(
-            file,
-            "no samples: expected at least one row after the header",
-        ));
-    }
-    Ok(out)
+    Ok(())
 }
 
 /// The lengths `h_i = t_{i+1} − t_i` of the held segments (`t_N` = `end`), enclosed: the
