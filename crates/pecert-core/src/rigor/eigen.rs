@@ -4,9 +4,17 @@
 //! the set); upper bounds on `λ_min` are Rayleigh quotients `vᵀAv / vᵀv` for a float test
 //! vector `v`, evaluated in interval arithmetic (valid for every member, since
 //! `λ_min(A) ≤ vᵀAv/vᵀv` for any `v ≠ 0`). `λ_max` is the same for `−A`.
+//!
+//! The crate's float eigen-solver lives here too — the only one pecert uses (the tests keep
+//! nalgebra's as an independent reference). One Householder tridiagonalisation serves the
+//! values ([`sym_eigenvalues_rows`]: implicit QL; [`float_extremes`]: Sturm bisection for
+//! the two extremes only); where vectors are needed (Rayleigh test vectors, the μ₁ program's
+//! directions) cyclic Jacobi gives them ([`sym_eigen`]), because the checker re-derives the
+//! Rayleigh sides of certificates from those vectors and they must not change between
+//! versions. All of it only proposes.
 
 use inari::Interval;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use super::cholesky::prove_positive_definite;
 use super::matrix::IMatrix;
@@ -69,12 +77,12 @@ pub fn sym_eigen(sym: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// Cyclic Jacobi for a symmetric float matrix: `(eigenvalues, eigenvectors as columns)`.
-/// Non-finite input falls back to nalgebra (whose output the callers check for finiteness).
+/// Non-finite input gives NaN eigenvalues and the unit vectors (the callers check the values
+/// for finiteness, and a Rayleigh side from any vector is still valid).
 pub fn jacobi_eigen(mut a: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     let n = a.nrows();
     if a.iter().any(|x| !x.is_finite()) {
-        let e = SymmetricEigen::new(a);
-        return (e.eigenvalues.iter().copied().collect(), e.eigenvectors);
+        return (vec![f64::NAN; n], DMatrix::identity(n, n));
     }
     let mut v = DMatrix::<f64>::identity(n, n);
     for _sweep in 0..100 {
