@@ -176,32 +176,18 @@ pub fn transition_rates(
     // A band: the centred form keeps the contraction that entrywise enclosures lose; the
     // better of the two proofs is claimed (the checker tries both).
     if has_band(cum) {
-        let ct: Vec<CentredTransition> = grid
-            .starts
-            .iter()
-            .map(|&g| centred_window_transition(&net.graph, cum, net.gain.enclosure, g, w))
-            .collect();
-        let g = gramian_rate_centred(net, paper, &ct, w, grid.waits);
-        gramian = better(gramian, g, |r| r.rate.inf());
-        let c = euclidean_contraction_centred(&ct, w, grid.waits);
-        contraction = better(contraction, c, |r| r.rate.inf());
-        if let Some(tau) = cum.period {
-            let mono = if grid.window == tau && grid.starts.len() == 1 {
-                ct[0].clone()
-            } else {
-                centred_window_transition(&net.graph, cum, net.gain.enclosure, cum.times[0], tau)
-            };
-            // The band's perturbation costs √(c₂/c₁)·ε in a metric: better-conditioned
-            // metrics (larger η, down to G₀ itself) can win.
-            for eta in BAND_ETAS {
-                let p = periodic_rate_centred(&mono, tau, eta);
-                periodic = better(periodic, p, |r| r.rate.inf());
-            }
-            let euclid = euclidean_contraction_centred(std::slice::from_ref(&mono), tau, 2);
-            periodic = better(periodic, euclid, |r| r.rate.inf());
-            // The centre's monodromy estimates the Floquet rate of the centre signal.
-            floquet = Some(floquet_estimate(&on_disagreement(&mono.centre), tau));
-        }
+        let alt = Proposed {
+            gramian,
+            contraction,
+            periodic,
+            floquet,
+        };
+        Proposed {
+            gramian,
+            contraction,
+            periodic,
+            floquet,
+        } = centred_alternatives(net, cum, paper, &grid, alt);
     }
     let outcome = chain_outcome(net, cum, cache);
     // The chain's renormalised product estimates the Floquet rate where the float monodromy
@@ -221,17 +207,7 @@ pub fn transition_rates(
         .chain(chain.as_ref().map(|c| c.rate.inf()))
         .fold(0.0, f64::max);
     let floquet = floquet.filter(|&f| f.is_finite() && f > 0.0 && f >= proved * (1.0 - 1e-6));
-    let mut unproved = Vec::new();
-    if gramian.is_none() {
-        unproved.push(("gramian", gramian_unproved(net, paper, &phi)));
-    }
-    if contraction.is_none() {
-        unproved.push(("contraction", contraction_unproved(&a)));
-    }
-    if let (Some(m), None, None) = (&monodromy, &periodic, &chain) {
-        unproved.push(("periodic", periodic_unproved(m)));
-    }
-    TransitionRates {
+    let mut rates = TransitionRates {
         windows: grid.starts.len(),
         monodromy_window,
         gramian,
@@ -239,8 +215,90 @@ pub fn transition_rates(
         periodic,
         chain,
         floquet,
-        unproved,
+        unproved: Vec::new(),
+    };
+    rates.unproved = unproved_reasons(net, paper, &phi, &a, monodromy.as_ref(), &rates);
+    rates
+}
+
+/// The rates proposed (and proved) so far, improved in turn by each alternative proof.
+struct Proposed {
+    gramian: Option<GramianRate>,
+    contraction: Option<ContractionRate>,
+    periodic: Option<ContractionRate>,
+    floquet: Option<f64>,
+}
+
+/// With a band: the centred form of every grid window and of the monodromy (rigor::band),
+/// each claim keeping the better of its entrywise and centred proofs.
+fn centred_alternatives(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    paper: &PaperAnalysis,
+    grid: &Grid,
+    p: Proposed,
+) -> Proposed {
+    let Proposed {
+        mut gramian,
+        mut contraction,
+        mut periodic,
+        mut floquet,
+    } = p;
+    let w = grid.window;
+    let ct: Vec<CentredTransition> = grid
+        .starts
+        .iter()
+        .map(|&g| centred_window_transition(&net.graph, cum, net.gain.enclosure, g, w))
+        .collect();
+    let g = gramian_rate_centred(net, paper, &ct, w, grid.waits);
+    gramian = better(gramian, g, |r| r.rate.inf());
+    let c = euclidean_contraction_centred(&ct, w, grid.waits);
+    contraction = better(contraction, c, |r| r.rate.inf());
+    if let Some(tau) = cum.period {
+        let mono = if grid.window == tau && grid.starts.len() == 1 {
+            ct[0].clone()
+        } else {
+            centred_window_transition(&net.graph, cum, net.gain.enclosure, cum.times[0], tau)
+        };
+        // The band's perturbation costs √(c₂/c₁)·ε in a metric: better-conditioned
+        // metrics (larger η, down to G₀ itself) can win.
+        for eta in BAND_ETAS {
+            let p = periodic_rate_centred(&mono, tau, eta);
+            periodic = better(periodic, p, |r| r.rate.inf());
+        }
+        let euclid = euclidean_contraction_centred(std::slice::from_ref(&mono), tau, 2);
+        periodic = better(periodic, euclid, |r| r.rate.inf());
+        // The centre's monodromy estimates the Floquet rate of the centre signal.
+        floquet = Some(floquet_estimate(&on_disagreement(&mono.centre), tau));
     }
+    Proposed {
+        gramian,
+        contraction,
+        periodic,
+        floquet,
+    }
+}
+
+/// Why each transition rate that applies was not proved (float estimates, labelled so).
+fn unproved_reasons(
+    net: &Network,
+    paper: &PaperAnalysis,
+    phi: &[IMatrix],
+    a: &[IMatrix],
+    monodromy: Option<&IMatrix>,
+    r: &TransitionRates,
+) -> Vec<(&'static str, String)> {
+    let mut unproved = Vec::new();
+    if r.gramian.is_none() {
+        unproved.push(("gramian", gramian_unproved(net, paper, phi)));
+    }
+    if r.contraction.is_none() {
+        unproved.push(("contraction", contraction_unproved(a)));
+    }
+    if let (Some(m), None, None) = (monodromy, &r.periodic, &r.chain) {
+        unproved.push(("periodic", periodic_unproved(m)));
+    }
+    unproved
 }
 
 /// The float Euclidean norm on `1⊥` of a window map `a` (coordinates of [`on_disagreement`]).
