@@ -24,7 +24,8 @@ use super::{requirements, statements};
 
 /// What a certificate states for the analysis of `net`, to be written at `out`: the claims
 /// of the bounds asked for (`bounds`), and the list of them (`bounds.asked`, with those
-/// not proved in `bounds.unproved`).
+/// not proved in `bounds.unproved`). Each claim family is built by its own function below;
+/// this one assembles them.
 pub fn build_certificate(
     net: &Network,
     bounds: &BoundSet,
@@ -35,11 +36,53 @@ pub fn build_certificate(
     optimized: Option<&Optimized>,
     out: &Path,
 ) -> Certificate {
+    let rates = rate_claims(net, bounds, analysis, extra, best, optimized);
+    let settle = settle_claims(net, bounds, settle);
+    let envelope = envelope_claim(&settle, net);
+    let unproved = unproved_bounds(bounds, &rates, &settle);
+    let floquet = floquet_estimate(extra).filter(|_| bounds.contains(BoundName::Periodic));
+    let mut cert = Certificate {
+        schema: SCHEMA.to_string(),
+        tool: format!("pecert {}", env!("CARGO_PKG_VERSION")),
+        name: net.name.clone(),
+        inputs: input_refs(net, out),
+        assumptions: assumptions(net, analysis),
+        bounds: Some(BoundsRecord {
+            asked: bounds.keys(),
+            unproved,
+        }),
+        lambda: LambdaClaims {
+            min: bound(analysis.lambda_min),
+            max: bound(analysis.lambda_max),
+        },
+        pe: pe_claims(&analysis.pe),
+        rates,
+        limit: Limits { floquet },
+        settle,
+        envelope,
+        requirements: Vec::new(),
+        optimizer: optimized.map(optimizer_report),
+        notes: silent_notes(net, analysis),
+    };
+    record_requirements(&mut cert, net);
+    cert
+}
+
+/// A proved enclosure as a certificate bound (`−0` written as `0`).
+fn bound(x: inari::Interval) -> Bound {
+    Bound {
+        lower: x.inf() + 0.0,
+        upper: x.sup(),
+    }
+}
+
+/// The input files of `net` (network, then signals), with paths relative to the folder of
+/// the certificate at `out`.
+fn input_refs(net: &Network, out: &Path) -> Vec<InputRef> {
     let base = out.parent().unwrap_or(Path::new("."));
     let net_dir = net.path.parent().unwrap_or(Path::new("."));
     let roles = ["network", "signals"];
-    let inputs = net
-        .inputs
+    net.inputs
         .iter()
         .zip(roles)
         .map(|(f, role)| {
@@ -54,19 +97,32 @@ pub fn build_certificate(
                 sha256: f.sha256.clone(),
             }
         })
-        .collect();
-    let b = |x: inari::Interval| Bound {
-        lower: x.inf() + 0.0,
-        upper: x.sup(),
-    };
-    let tree: Vec<String> = analysis
-        .coords
-        .tree
+        .collect()
+}
+
+/// The assumptions every claim rests on: gain, tree, window, hold, horizon, uncertainty.
+fn assumptions(net: &Network, analysis: &PaperAnalysis) -> Assumptions {
+    Assumptions {
+        gain: bound(net.gain.enclosure),
+        tree: edge_names(net, &analysis.coords.tree),
+        window: bound(analysis.window),
+        hold: "zoh".to_string(),
+        periodic: net.signals.periodic,
+        uncertainty: net.signals.uncertainty.map(|d| d.nearest),
+        window_starts: statements::window_starts(net.signals.periodic),
+    }
+}
+
+/// The names of the edges `edges` of `net`'s graph.
+fn edge_names(net: &Network, edges: &[usize]) -> Vec<String> {
+    edges
         .iter()
         .map(|&e| net.graph.edges[e].name.clone())
-        .collect();
-    let periodic = net.signals.periodic;
-    let window_starts = statements::window_starts(periodic);
+        .collect()
+}
+
+/// The note on tree edges silent over the window that attains `μ₁` (none if there are none).
+fn silent_notes(net: &Network, analysis: &PaperAnalysis) -> Vec<String> {
     let pe = &analysis.pe;
     let mut notes = Vec::new();
     if let Some(silent) = &pe.silent {
@@ -76,51 +132,95 @@ pub fn build_certificate(
             .collect();
         notes.push(statements::silent_note(pe.mu1.start, &names));
     }
-    let paper = analysis.rate.as_ref().map(|r| RateClaim {
+    notes
+}
+
+/// The rate claims of the bounds asked for, each kept only if [`useful`].
+fn rate_claims(
+    net: &Network,
+    bounds: &BoundSet,
+    analysis: &PaperAnalysis,
+    extra: &TransitionRates,
+    best: Option<&PaperBest>,
+    optimized: Option<&Optimized>,
+) -> RateClaims {
+    let periodic = net.signals.periodic;
+    let asked =
+        |b: BoundName, claim: Option<RateClaim>| useful(claim).filter(|_| bounds.contains(b));
+    RateClaims {
+        paper: asked(BoundName::Paper, paper_claim(analysis, periodic)),
+        paper_best: asked(
+            BoundName::PaperBest,
+            best.and_then(|pb| paper_best_claim(net, pb)),
+        ),
+        gramian: asked(BoundName::Gramian, gramian_claim(extra, periodic)),
+        contraction: asked(BoundName::Contraction, contraction_claim(extra, periodic)),
+        periodic: asked(BoundName::Periodic, periodic_claim(extra, periodic)),
+        lyapunov: asked(
+            BoundName::Lyapunov,
+            lyapunov_claim(extra, optimized, periodic),
+        ),
+    }
+}
+
+/// `rates.paper`: the paper's rate on the chosen tree and window.
+fn paper_claim(analysis: &PaperAnalysis, periodic: bool) -> Option<RateClaim> {
+    analysis.rate.as_ref().map(|r| RateClaim {
         lower: r.rate.inf(),
         upper: r.rate.sup(),
-        constant: b(r.constant),
+        constant: bound(r.constant),
         statement: statements::paper(periodic),
         witness: None,
-    });
-    let paper_best = best.and_then(|pb| {
-        let r = pb.analysis.rate.as_ref()?;
-        let names: Vec<String> = pb
-            .tree
-            .iter()
-            .map(|&e| net.graph.edges[e].name.clone())
-            .collect();
-        Some(RateClaim {
-            lower: r.rate.inf(),
-            upper: r.rate.sup(),
-            constant: b(r.constant),
-            statement: statements::paper_best(periodic, &names),
-            witness: Some(Witness::PaperBest(PaperBestWitness {
-                tree: names,
-                window: b(pb.window),
-                lambda: LambdaClaims {
-                    min: b(pb.analysis.lambda_min),
-                    max: b(pb.analysis.lambda_max),
-                },
-                pe: pe_claims(&pb.analysis.pe),
-                exhaustive: pb.exhaustive,
-                trees_searched: pb.trees_searched,
-                windows_searched: pb.windows_searched,
-            })),
-        })
-    });
-    // A window claim on the monodromy alternative covers one grid window.
-    let windows_of = |w: inari::Interval| {
-        if extra.monodromy_window == Some(w) {
-            1
-        } else {
-            extra.windows
-        }
-    };
-    let contraction_claim = |name: &str, c: &ContractionRate, windows: usize| RateClaim {
+    })
+}
+
+/// `rates.paper_best`: the paper's rate on the tree and window the search found, with them
+/// (and their `λ` and PE constants) as its witness.
+fn paper_best_claim(net: &Network, pb: &PaperBest) -> Option<RateClaim> {
+    let r = pb.analysis.rate.as_ref()?;
+    let names = edge_names(net, &pb.tree);
+    Some(RateClaim {
+        lower: r.rate.inf(),
+        upper: r.rate.sup(),
+        constant: bound(r.constant),
+        statement: statements::paper_best(net.signals.periodic, &names),
+        witness: Some(Witness::PaperBest(PaperBestWitness {
+            tree: names,
+            window: bound(pb.window),
+            lambda: LambdaClaims {
+                min: bound(pb.analysis.lambda_min),
+                max: bound(pb.analysis.lambda_max),
+            },
+            pe: pe_claims(&pb.analysis.pe),
+            exhaustive: pb.exhaustive,
+            trees_searched: pb.trees_searched,
+            windows_searched: pb.windows_searched,
+        })),
+    })
+}
+
+/// The number of grid windows a window claim on `w` covers: one on the monodromy
+/// alternative, every grid window otherwise.
+fn windows_of(extra: &TransitionRates, w: inari::Interval) -> usize {
+    if extra.monodromy_window == Some(w) {
+        1
+    } else {
+        extra.windows
+    }
+}
+
+/// A contraction-family claim (`name`: contraction, periodic or lyapunov) of `c`, over
+/// `windows` windows.
+fn contraction_rate_claim(
+    name: &str,
+    c: &ContractionRate,
+    windows: usize,
+    periodic: bool,
+) -> RateClaim {
+    RateClaim {
         lower: c.rate.inf(),
         upper: c.rate.sup(),
-        constant: b(c.constant),
+        constant: bound(c.constant),
         statement: statements::contraction(name, periodic),
         witness: Some(Witness::Contraction(ContractionWitness {
             rho: c.rho,
@@ -133,110 +233,90 @@ pub fn build_certificate(
             c2: c.c2,
             windows,
         })),
-    };
-    let gramian = extra.gramian.as_ref().map(|g| RateClaim {
+    }
+}
+
+/// `rates.gramian`: the Gramian rate, with its `γ` and window count.
+fn gramian_claim(extra: &TransitionRates, periodic: bool) -> Option<RateClaim> {
+    extra.gramian.as_ref().map(|g| RateClaim {
         lower: g.rate.inf(),
         upper: g.rate.sup(),
-        constant: b(g.constant),
+        constant: bound(g.constant),
         statement: statements::gramian(periodic),
         witness: Some(Witness::Gramian(GramianWitness {
             gamma: g.gamma,
-            windows: windows_of(g.window),
+            windows: windows_of(extra, g.window),
         })),
-    });
-    let windows = extra.windows;
-    let contraction = extra
+    })
+}
+
+/// `rates.contraction`: the one-window contraction rate.
+fn contraction_claim(extra: &TransitionRates, periodic: bool) -> Option<RateClaim> {
+    extra
         .contraction
         .as_ref()
-        .map(|c| contraction_claim("contraction", c, windows_of(c.window)));
-    let periodic = extra.best_periodic().map(|best| match best {
-        PeriodicClaim::Product(c) => contraction_claim("periodic", c, 1),
+        .map(|c| contraction_rate_claim("contraction", c, windows_of(extra, c.window), periodic))
+}
+
+/// `rates.periodic`: the better of the period-product and the chain claims.
+fn periodic_claim(extra: &TransitionRates, periodic: bool) -> Option<RateClaim> {
+    extra.best_periodic().map(|best| match best {
+        PeriodicClaim::Product(c) => contraction_rate_claim("periodic", c, 1, periodic),
         PeriodicClaim::Chain(c) => RateClaim {
             lower: c.rate.inf(),
             upper: c.rate.sup(),
-            constant: b(c.constant),
+            constant: bound(c.constant),
             statement: statements::chain("periodic", periodic, c.witness.rhos.len()),
             witness: Some(Witness::Chain(c.witness.clone())),
         },
-    });
-    let lyapunov = optimized
+    })
+}
+
+/// `rates.lyapunov`: the rate of the optimiser's Lyapunov metric, over every grid window.
+fn lyapunov_claim(
+    extra: &TransitionRates,
+    optimized: Option<&Optimized>,
+    periodic: bool,
+) -> Option<RateClaim> {
+    optimized
         .and_then(|o| o.lyapunov.rate.as_ref())
-        .map(|c| contraction_claim("lyapunov", c, windows));
-    let optimizer = optimized.map(|o| {
-        let mut runs = vec![&o.mu1.run];
-        runs.extend(&o.lyapunov.runs);
-        OptimizerReport {
-            solver: "clarabel 0.11".to_string(),
-            settings: SolverSettingsRecord {
-                max_iter: o.settings.max_iter,
-                max_lyapunov_dim: o.settings.max_lyapunov_dim,
-                tol_gap_abs: o.settings.tol_gap_abs,
-                tol_gap_rel: o.settings.tol_gap_rel,
-                tol_feas: o.settings.tol_feas,
-                direct_solve_method: Some(o.settings.direct_solve_method.to_string()),
-            },
-            runs: runs
-                .into_iter()
-                .map(|r| SolverRunRecord {
-                    problem: r.problem.clone(),
-                    status: r.status.clone(),
-                    iterations: r.iterations,
-                })
-                .collect(),
-            mu1: o.mu1.value.map(|estimate| Mu1Report {
-                estimate,
-                windows: o.mu1.windows,
-                bottlenecks: o
-                    .mu1
-                    .bottlenecks
-                    .iter()
-                    .map(|b| BottleneckReport {
-                        start: b.start,
-                        end: b.end,
-                        weight: b.weight,
-                        weakest_edges: b.weakest.clone(),
-                    })
-                    .collect(),
-            }),
-        }
-    });
-    let floquet = extra.floquet.filter(|f| f.is_finite()).map(|f| Estimate {
+        .map(|c| contraction_rate_claim("lyapunov", c, extra.windows, periodic))
+}
+
+/// The Floquet estimate (not a claim), if finite.
+fn floquet_estimate(extra: &TransitionRates) -> Option<Estimate> {
+    extra.floquet.filter(|f| f.is_finite()).map(|f| Estimate {
         estimate: f,
         note: statements::FLOQUET_NOTE.to_string(),
-    });
-    let asked =
-        |b: BoundName, claim: Option<RateClaim>| useful(claim).filter(|_| bounds.contains(b));
-    let rates = RateClaims {
-        paper: asked(BoundName::Paper, paper),
-        paper_best: asked(BoundName::PaperBest, paper_best),
-        gramian: asked(BoundName::Gramian, gramian),
-        contraction: asked(BoundName::Contraction, contraction),
-        periodic: asked(BoundName::Periodic, periodic),
-        lyapunov: asked(BoundName::Lyapunov, lyapunov),
-    };
-    let floquet = floquet.filter(|_| bounds.contains(BoundName::Periodic));
-    let settle: Vec<SettleClaim> = if bounds.contains(BoundName::Settle) {
-        settle
-            .iter()
-            .enumerate()
-            .map(|(i, t)| SettleClaim {
-                eps: t.eps,
-                time: Bound {
-                    lower: t.lower,
-                    upper: t.upper,
-                },
-                statement: statements::settle(i, net.signals.periodic, t.lower > 0.0),
-                witness: SettleWitness {
-                    substeps: t.substeps,
-                    below: t.below,
-                },
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let envelope = envelope_claim(&settle, net);
-    let unproved = bounds
+    })
+}
+
+/// The settle claims, one per proved `ε`, if settle was asked for.
+fn settle_claims(net: &Network, bounds: &BoundSet, settle: &[SettleTime]) -> Vec<SettleClaim> {
+    if !bounds.contains(BoundName::Settle) {
+        return Vec::new();
+    }
+    settle
+        .iter()
+        .enumerate()
+        .map(|(i, t)| SettleClaim {
+            eps: t.eps,
+            time: Bound {
+                lower: t.lower,
+                upper: t.upper,
+            },
+            statement: statements::settle(i, net.signals.periodic, t.lower > 0.0),
+            witness: SettleWitness {
+                substeps: t.substeps,
+                below: t.below,
+            },
+        })
+        .collect()
+}
+
+/// The keys of the bounds asked for that have no claim (`pe` always has its claims).
+fn unproved_bounds(bounds: &BoundSet, rates: &RateClaims, settle: &[SettleClaim]) -> Vec<String> {
+    bounds
         .iter()
         .filter(|&b| match b {
             BoundName::Pe => false,
@@ -244,40 +324,48 @@ pub fn build_certificate(
             _ => !rates.has(b.key()),
         })
         .map(|b| b.key().to_string())
-        .collect();
-    let mut cert = Certificate {
-        schema: SCHEMA.to_string(),
-        tool: format!("pecert {}", env!("CARGO_PKG_VERSION")),
-        name: net.name.clone(),
-        inputs,
-        assumptions: Assumptions {
-            gain: b(net.gain.enclosure),
-            tree,
-            window: b(analysis.window),
-            hold: "zoh".to_string(),
-            periodic: net.signals.periodic,
-            uncertainty: net.signals.uncertainty.map(|d| d.nearest),
-            window_starts,
+        .collect()
+}
+
+/// What the optimiser ran: solver settings, each run's status, and the `μ₁` program's
+/// estimate with its bottleneck windows (untrusted: estimates, not claims).
+fn optimizer_report(o: &Optimized) -> OptimizerReport {
+    let mut runs = vec![&o.mu1.run];
+    runs.extend(&o.lyapunov.runs);
+    OptimizerReport {
+        solver: "clarabel 0.11".to_string(),
+        settings: SolverSettingsRecord {
+            max_iter: o.settings.max_iter,
+            max_lyapunov_dim: o.settings.max_lyapunov_dim,
+            tol_gap_abs: o.settings.tol_gap_abs,
+            tol_gap_rel: o.settings.tol_gap_rel,
+            tol_feas: o.settings.tol_feas,
+            direct_solve_method: Some(o.settings.direct_solve_method.to_string()),
         },
-        bounds: Some(BoundsRecord {
-            asked: bounds.keys(),
-            unproved,
+        runs: runs
+            .into_iter()
+            .map(|r| SolverRunRecord {
+                problem: r.problem.clone(),
+                status: r.status.clone(),
+                iterations: r.iterations,
+            })
+            .collect(),
+        mu1: o.mu1.value.map(|estimate| Mu1Report {
+            estimate,
+            windows: o.mu1.windows,
+            bottlenecks: o
+                .mu1
+                .bottlenecks
+                .iter()
+                .map(|b| BottleneckReport {
+                    start: b.start,
+                    end: b.end,
+                    weight: b.weight,
+                    weakest_edges: b.weakest.clone(),
+                })
+                .collect(),
         }),
-        lambda: LambdaClaims {
-            min: b(analysis.lambda_min),
-            max: b(analysis.lambda_max),
-        },
-        pe: pe_claims(pe),
-        rates,
-        limit: Limits { floquet },
-        settle,
-        envelope,
-        requirements: Vec::new(),
-        optimizer,
-        notes,
-    };
-    record_requirements(&mut cert, net);
-    cert
+    }
 }
 
 /// The step envelope composed from the settle claims (`bounds::envelope`), up to four times
