@@ -1,9 +1,10 @@
-//! Floating-point helpers shared by the proposers (never by the proofs): Stein equations and
-//! generalised symmetric eigenvalues. Their answers are only ever *proposals* that the interval
+//! Floating-point helpers shared by the proposers (never by the proofs): Stein equations,
+//! generalised symmetric eigenvalues, spectral radii and shifted positive-definiteness tests. Their answers are only ever *proposals* that the interval
 //! layer then proves or refuses.
 
 use nalgebra::DMatrix;
 
+use crate::rigor::cholesky::float_cholesky;
 use crate::rigor::eigen::sym_eigenvalues;
 
 /// Solves `P = Q + MᵀPM` by Smith's doubling (`ρ(M) < 1`): `P = Σ_k (Mᵀ)^k Q M^k`.
@@ -68,4 +69,47 @@ pub fn spectral_radius(m: &DMatrix<f64>) -> Option<f64> {
         .map(|z| z.norm())
         .fold(0.0, f64::max);
     rho.is_finite().then_some(rho * s)
+}
+
+/// `M − aI ≻ 0` (or `aI − M ≻ 0` when `neg`) by a float Cholesky: `m` is the row-major
+/// `p × p` symmetric matrix (its lower triangle is read), `l` a `p × p` workspace. A float
+/// test, so a proposal only (`paper_best`'s search uses it to skip eigenvalue computations).
+pub fn shifted_pd(m: &[f64], p: usize, a: f64, neg: bool, l: &mut [f64]) -> bool {
+    if !a.is_finite() {
+        return neg && a > 0.0;
+    }
+    for i in 0..p {
+        for j in 0..=i {
+            let v = m[i * p + j];
+            let v = if neg { -v } else { v };
+            l[i * p + j] = if i == j {
+                if neg {
+                    v + a
+                } else {
+                    v - a
+                }
+            } else {
+                v
+            };
+        }
+    }
+    float_cholesky(l, p).is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigor::eigen::float_extremes;
+
+    #[test]
+    fn eigen_extremes_small() {
+        let m = [2.0, 1.0, 1.0, 2.0];
+        let (lo, hi) = float_extremes(&m, 2);
+        assert!((lo - 1.0).abs() < 1e-15 && (hi - 3.0).abs() < 1e-15);
+        let mut l = [0.0; 4];
+        assert!(shifted_pd(&m, 2, 0.99, false, &mut l));
+        assert!(!shifted_pd(&m, 2, 1.01, false, &mut l));
+        assert!(shifted_pd(&m, 2, 3.01, true, &mut l));
+        assert!(!shifted_pd(&m, 2, 2.99, true, &mut l));
+    }
 }

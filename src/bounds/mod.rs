@@ -12,6 +12,7 @@ pub mod pe;
 pub mod selection;
 pub mod settle;
 pub mod transition;
+pub mod trees;
 
 pub use paper::{paper_analysis, PaperAnalysis, PaperRate};
 pub use pe::{pe_bounds, MuBound, PeBounds};
