@@ -22,6 +22,7 @@ mod large_gains;
 mod limits;
 mod mr_transitions;
 mod not_proved;
+mod number;
 mod optimize;
 mod paper_best;
 mod paper_values;

@@ -13,6 +13,7 @@ use std::fmt::Write as _;
 
 use serde_json::{json, Map, Value};
 
+use super::number::{compact_down, compact_near, compact_up};
 use super::plot::{Figure, Panel, Scale, Series};
 use crate::bounds::selection::BoundName;
 use crate::pipeline::Certified;
@@ -246,72 +247,9 @@ pub fn comparison(runs: &[(String, Certified)]) -> Comparison {
 // ---------------------------------------------------------------------------------------------
 // Numbers.
 
-/// `x > 0` with `digits` significant digits, rounded down (the printed decimal is ≤ `x`):
-/// plain notation in `[10⁻³, 10⁴)`, otherwise `d.ddde±x`.
-pub fn fmt_down(x: f64, digits: usize) -> String {
-    fmt_sig(x, digits, Round::Down)
-}
-
-/// `x > 0` with `digits` significant digits, rounded up (the printed decimal is ≥ `x`).
-pub fn fmt_up(x: f64, digits: usize) -> String {
-    fmt_sig(x, digits, Round::Up)
-}
-
-/// `x` with `digits` significant digits, rounded to nearest.
-pub fn fmt_near(x: f64, digits: usize) -> String {
-    fmt_sig(x, digits, Round::Near)
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Round {
-    Down,
-    Near,
-    Up,
-}
-
-fn fmt_sig(x: f64, digits: usize, round: Round) -> String {
-    let digits = digits.max(1);
-    if !(x.is_finite() && x > 0.0) {
-        return format!("{}", x + 0.0);
-    }
-    let s = format!("{:.*e}", digits - 1, x);
-    let (mant, exp) = s.split_once('e').expect("exponent form");
-    let mut m: i64 = mant.replace('.', "").parse().expect("mantissa digits");
-    let mut e: i32 = exp.parse().expect("exponent");
-    let low = 10i64.pow(digits as u32 - 1);
-    let value = |m: i64, e: i32| -> f64 {
-        format!("{m}e{}", e - (digits as i32 - 1))
-            .parse()
-            .expect("decimal")
-    };
-    while round == Round::Down && m > 0 && value(m, e) > x {
-        m -= 1;
-        if m < low {
-            m = 10 * low - 1;
-            e -= 1;
-        }
-    }
-    while round == Round::Up && value(m, e) < x {
-        m += 1;
-        if m >= 10 * low {
-            m = low;
-            e += 1;
-        }
-    }
-    let ds = m.to_string();
-    if (-3..4).contains(&e) {
-        let decimals = (digits as i32 - 1 - e).max(0) as usize;
-        format!("{:.*}", decimals, value(m, e))
-    } else if digits == 1 {
-        format!("{ds}e{e}")
-    } else {
-        format!("{}.{}e{e}", &ds[..1], &ds[1..])
-    }
-}
-
-/// [`fmt_near`] without trailing zeros in plain notation (`3`, `6.283185307`).
+/// [`compact_near`] without trailing zeros in plain notation (`3`, `6.283185307`).
 fn trimmed(x: f64, digits: usize) -> String {
-    let s = fmt_near(x, digits);
+    let s = compact_near(x, digits);
     if s.contains('.') && !s.contains('e') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
@@ -366,23 +304,25 @@ pub fn comparison_text(c: &Comparison) -> String {
             let mut cells = vec![r.gain_text.clone()];
             for &b in &c.computed {
                 cells.push(match (r.rate(b), r.ratio(b)) {
-                    (Some(x), Some(q)) => format!("{} ({})", fmt_down(x, DIGITS), fmt_down(q, 4)),
-                    (Some(x), None) => fmt_down(x, DIGITS),
+                    (Some(x), Some(q)) => {
+                        format!("{} ({})", compact_down(x, DIGITS), compact_down(q, 4))
+                    }
+                    (Some(x), None) => compact_down(x, DIGITS),
                     (None, _) => "-".to_string(),
                 });
             }
             if any_floquet {
                 cells.push(match r.floquet {
-                    Some(f) => format!("≈ {}", fmt_near(f, DIGITS)),
+                    Some(f) => format!("≈ {}", compact_near(f, DIGITS)),
                     None => "-".to_string(),
                 });
             }
             if c.settle {
                 cells.push(match r.settle {
                     Some((_, lo, up)) if lo > 0.0 => {
-                        format!("{} (×{})", fmt_up(up, DIGITS), fmt_up(up / lo, 4))
+                        format!("{} (×{})", compact_up(up, DIGITS), compact_up(up / lo, 4))
                     }
-                    Some((_, _, up)) => fmt_up(up, DIGITS),
+                    Some((_, _, up)) => compact_up(up, DIGITS),
                     None => "-".to_string(),
                 });
             }
@@ -397,7 +337,7 @@ pub fn comparison_text(c: &Comparison) -> String {
     let settle_eps = c.rows.iter().find_map(|r| r.settle.map(|s| s.0));
     if c.settle {
         head.push(match settle_eps {
-            Some(e) => format!("settle T(ε = {})", fmt_near(e, 3)),
+            Some(e) => format!("settle T(ε = {})", compact_near(e, 3)),
             None => "settle T".to_string(),
         });
     }
@@ -477,11 +417,11 @@ pub fn trend(c: &Comparison) -> Option<String> {
     let mut parts = Vec::new();
     for b in [Bound::Paper, Bound::PaperBest] {
         if let (Some(a), Some(z)) = (lo.rate(b), hi.rate(b)) {
-            parts.push(format!("{} ×{}", b.key(), fmt_near(z / a, 3)));
+            parts.push(format!("{} ×{}", b.key(), compact_near(z / a, 3)));
         }
     }
     if let (Some(a), Some(z)) = (lo.floquet, hi.floquet) {
-        parts.push(format!("Floquet ×{}", fmt_near(z / a, 3)));
+        parts.push(format!("Floquet ×{}", compact_near(z / a, 3)));
     }
     (!parts.is_empty()).then(|| {
         format!(
@@ -683,17 +623,17 @@ mod tests {
 
     #[test]
     fn rounds_down() {
-        assert_eq!(fmt_down(1.4247713e-5, 4), "1.424e-5");
-        assert_eq!(fmt_down(0.60012, 4), "0.6001");
-        assert_eq!(fmt_down(0.99999, 4), "0.9999");
-        assert_eq!(fmt_down(1.0, 4), "1.000");
-        assert_eq!(fmt_down(20.4977, 4), "20.49");
-        assert_eq!(fmt_down(9.99999e-6, 4), "9.999e-6");
-        assert_eq!(fmt_down(1e-5, 4), "1.000e-5");
-        assert_eq!(fmt_near(0.99999, 4), "1.000");
-        assert_eq!(fmt_near(std::f64::consts::TAU, 10), "6.283185307");
+        assert_eq!(compact_down(1.4247713e-5, 4), "1.424e-5");
+        assert_eq!(compact_down(0.60012, 4), "0.6001");
+        assert_eq!(compact_down(0.99999, 4), "0.9999");
+        assert_eq!(compact_down(1.0, 4), "1.000");
+        assert_eq!(compact_down(20.4977, 4), "20.49");
+        assert_eq!(compact_down(9.99999e-6, 4), "9.999e-6");
+        assert_eq!(compact_down(1e-5, 4), "1.000e-5");
+        assert_eq!(compact_near(0.99999, 4), "1.000");
+        assert_eq!(compact_near(std::f64::consts::TAU, 10), "6.283185307");
         for x in [1.23456789e-7, 0.3, 0.1, 7.0, 123456.7, 2.0e-3, 9.9996e3] {
-            let s = fmt_down(x, 4);
+            let s = compact_down(x, 4);
             assert!(s.parse::<f64>().unwrap() <= x, "{s} > {x}");
         }
     }

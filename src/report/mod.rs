@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod compare;
+pub mod number;
 pub mod plot;
 pub mod progress;
 pub mod simulate;

@@ -10,39 +10,12 @@ use crate::certificate::requirements;
 use crate::optimize::lmi::RunKind;
 use crate::pipeline::Certified;
 
+use super::number::{compact_up, sig_down, sig_up};
+
 /// `[lo, hi]` with 10 significant digits, rounded outward so the printed interval still
 /// encloses the proved one.
 pub fn show(x: Interval) -> String {
     format!("[{}, {}]", sig_down(x.inf()), sig_up(x.sup()))
-}
-
-fn sig(x: f64, up: bool) -> String {
-    let x = x + 0.0; // −0 prints as 0
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let s = format!("{x:.9e}");
-    let v: f64 = s.parse().expect("formatted float");
-    if (up && v >= x) || (!up && v <= x) {
-        return s;
-    }
-    // Rounded the wrong way: move the last printed digit one unit outward.
-    let (mant, exp) = s.split_once('e').expect("exponent form");
-    let m: f64 = mant.parse().expect("mantissa");
-    let m = if up {
-        m + 1e-9 * m.signum() * m.signum()
-    } else {
-        m - 1e-9
-    };
-    format!("{m:.9}e{exp}")
-}
-
-fn sig_down(x: f64) -> String {
-    sig(x, false)
-}
-
-fn sig_up(x: f64) -> String {
-    sig(x, true)
 }
 
 /// The report `pecert certify` prints: the choices, `λ` and the PE constants, then the rate
@@ -281,13 +254,7 @@ fn envelope_text(o: &mut String, c: &Certified) {
         .points
         .iter()
         .take(6)
-        .map(|p| {
-            format!(
-                "{} at {}",
-                super::compare::fmt_up(p.factor, 4),
-                super::compare::fmt_up(p.tau, 4)
-            )
-        })
+        .map(|p| format!("{} at {}", compact_up(p.factor, 4), compact_up(p.tau, 4)))
         .collect();
     let last = env.points.last().expect("an envelope has points");
     let _ = writeln!(
@@ -297,8 +264,8 @@ fn envelope_text(o: &mut String, c: &Certified) {
         shown.join(", "),
         if env.points.len() > 6 { ", …" } else { "" },
         env.points.len(),
-        super::compare::fmt_up(last.factor, 4),
-        super::compare::fmt_up(last.tau, 4)
+        compact_up(last.factor, 4),
+        compact_up(last.tau, 4)
     );
     if let Some(r) = env.rate {
         // ‖δ(s + θ)‖₂ ≤ C·e^{−rθ}·‖δ(s)‖₂, from the steps alone (no grid-window constant).

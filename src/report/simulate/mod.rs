@@ -21,11 +21,12 @@ pub mod envelope;
 pub mod summary;
 pub mod svg;
 
+pub use crate::report::number::{short, sig10};
 pub use dynamics::{
     check_until, parse_state, propagate, propagate_with_trees, state_values, SimSpec, Trace,
 };
 pub use envelope::{
     check_envelopes, envelopes, witness_trees, Envelope, EnvelopeCheck, Norm, REL_TOL,
 };
-pub use summary::{short, sig10, summary_json, summary_text, trace_csv, write_output, Written};
+pub use summary::{summary_json, summary_text, trace_csv, write_output, Written};
 pub use svg::{envelope_color, simulation_svg};

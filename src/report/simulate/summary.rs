@@ -1,5 +1,5 @@
 //! What `pecert simulate` prints and writes besides the figure: the summary text and JSON,
-//! the trace as CSV, and the short number forms they use.
+//! the trace as CSV (numbers in the styles of [`crate::report::number`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -9,6 +9,7 @@ use crate::model::{InputError, Network};
 use super::dynamics::{SimSpec, Trace};
 use super::envelope::{EnvelopeCheck, Norm};
 use super::svg::{norm_label, witness_label};
+use crate::report::number::{short, short_dir, sig10};
 
 /// The trace as CSV: header `t,x1..xn[,y1..yn]`, one row per output time, numbers in Rust's
 /// shortest round-trip form.
@@ -51,48 +52,6 @@ pub fn write_output(path: &Path, text: &str, what: &str) -> Result<(), InputErro
         std::fs::write(path, text)
     })();
     res.map_err(|e| InputError::file(path, format!("cannot write the {what}: {e}")))
-}
-
-/// `x` rounded to 10 significant digits (for summaries that must not flicker in the last bit).
-pub fn sig10(x: f64) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x + 0.0;
-    }
-    format!("{x:.9e}").parse().unwrap_or(x)
-}
-
-/// A short human-readable number: 4 significant digits.
-pub fn short(x: f64) -> String {
-    let x = x + 0.0;
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if (1e-3..1e5).contains(&a) {
-        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{x:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    } else {
-        format!("{x:.3e}")
-    }
-}
-/// `x` rounded outward to 4 significant digits (`up`: towards +∞), shown with [`short`].
-pub(super) fn short_dir(x: f64, up: bool) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return short(x);
-    }
-    let e = x.abs().log10().floor();
-    let scale = 10f64.powf(3.0 - e);
-    let v = if up {
-        (x * scale).ceil()
-    } else {
-        (x * scale).floor()
-    } / scale;
-    short(v)
 }
 
 /// Files written by a simulation, for the summaries.

@@ -5,7 +5,7 @@ use crate::report::plot::{palette, Figure, Panel, Scale, Series};
 
 use super::dynamics::{SimSpec, Trace};
 use super::envelope::{Envelope, Norm};
-use super::summary::{short, short_dir};
+use crate::report::number::{short, short_dir};
 
 /// The figure `pecert simulate --plot` writes: the agents (2-D paths with `y0`, otherwise
 /// `x_i(t)`), then `‖x_T‖₂` and `‖δ‖₂` on log axes, each under every certified envelope on it.
