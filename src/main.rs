@@ -258,9 +258,9 @@ enum FixtureName {
     FiniteLog,
 }
 
+/// Runs the command of the command line, one function each; the exit code is theirs.
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let code = match cli.command {
+    let code = match Cli::parse().command {
         Command::Certify {
             network,
             gain,
@@ -273,98 +273,36 @@ fn main() -> ExitCode {
             quiet,
             max_input_bytes,
             eps,
-        } => {
-            let limits = match limits_or_exit(&limit) {
-                Ok(l) => l,
-                Err(code) => return ExitCode::from(code as u8),
-            };
+        } => with_limits(&limit, |limits| {
             let args = CertifyArgs {
                 network,
                 gain,
                 window,
                 tree,
-                out: out.clone(),
+                out,
                 optimize,
                 bounds,
                 max_input_bytes,
                 limits,
                 eps,
             };
-            // Shown only on a terminal and only once the work takes a noticeable time.
-            let mut spinner = Spinner::new("certifying", enabled(quiet));
-            let result = app::certify(&args);
-            spinner.finish();
-            match result {
-                Ok(c) => {
-                    print!("{}", app::certify_report(&c));
-                    // An unmet requirement is exit 1, once the certificate (recording the
-                    // verdicts) is written.
-                    let done = if c.requirements_met() {
-                        exit::OK
-                    } else {
-                        let v = &c.certificate.requirements;
-                        let unmet = v.iter().filter(|v| !v.met).count();
-                        eprintln!(
-                            "pecert: {}: requirements of the network file not met: {unmet} of {}",
-                            c.network.path.display(),
-                            v.len()
-                        );
-                        exit::REFUSED
-                    };
-                    match &out {
-                        Some(path) => match app::write_certificate(path, &c) {
-                            Ok(()) => {
-                                println!("certificate written to {}", path.display());
-                                done
-                            }
-                            Err(e) => {
-                                eprintln!("pecert: {e}");
-                                exit::BAD_INPUT
-                            }
-                        },
-                        None => {
-                            println!("(no --out FILE: certificate not written)");
-                            done
-                        }
-                    }
-                }
-                Err(e) => {
-                    eprintln!("pecert: {e}");
-                    exit::BAD_INPUT
-                }
-            }
-        }
+            certify(&args, quiet)
+        }),
         Command::Check {
             certificates,
             allow_inputs,
             max_input_bytes,
             limit,
             format,
-        } => {
-            let limits = match limits_or_exit(&limit) {
-                Ok(l) => l,
-                Err(code) => return ExitCode::from(code as u8),
-            };
-            match pecert::model::Confinement::new(&allow_inputs) {
-                Ok(confinement) => {
-                    let policy = pecert::model::InputPolicy {
-                        max_bytes: max_input_bytes
-                            .unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
-                        confinement: Some(confinement),
-                    };
-                    let checked = app::check_as(&certificates, &policy, &limits, format);
-                    print!("{}", checked.report);
-                    for e in &checked.errors {
-                        eprintln!("pecert: {e}");
-                    }
-                    checked.code
-                }
-                Err(e) => {
-                    eprintln!("pecert: {e}");
-                    exit::BAD_INPUT
-                }
-            }
-        }
+        } => with_limits(&limit, |limits| {
+            check(
+                &certificates,
+                &allow_inputs,
+                max_input_bytes,
+                &limits,
+                format,
+            )
+        }),
         Command::Simulate {
             network,
             x0,
@@ -377,11 +315,7 @@ fn main() -> ExitCode {
             limit,
             quiet,
             max_input_bytes,
-        } => {
-            let limits = match limits_or_exit(&limit) {
-                Ok(l) => l,
-                Err(code) => return ExitCode::from(code as u8),
-            };
+        } => with_limits(&limit, |limits| {
             let args = app::SimulateArgs {
                 network,
                 x0,
@@ -394,30 +328,8 @@ fn main() -> ExitCode {
                 max_input_bytes,
                 limits,
             };
-            match app::simulate(&args) {
-                Ok(s) => {
-                    if json {
-                        println!(
-                            "{}",
-                            serde_json::to_string_pretty(&s.json).expect("JSON summary")
-                        );
-                    } else {
-                        print!("{}", s.text);
-                    }
-                    if s.code != exit::OK {
-                        eprintln!(
-                            "pecert: SOUNDNESS BUG: a certified envelope lies below the exact \
-                             simulation (see the summary); please report it"
-                        );
-                    }
-                    s.code
-                }
-                Err(e) => {
-                    eprintln!("pecert: {e}");
-                    exit::BAD_INPUT
-                }
-            }
-        }
+            simulate(&args, json)
+        }),
         Command::Compare {
             network,
             gains,
@@ -429,11 +341,7 @@ fn main() -> ExitCode {
             limit,
             quiet,
             max_input_bytes,
-        } => {
-            let limits = match limits_or_exit(&limit) {
-                Ok(l) => l,
-                Err(code) => return ExitCode::from(code as u8),
-            };
+        } => with_limits(&limit, |limits| {
             let args = app::CompareArgs {
                 network,
                 gains: Some(gains),
@@ -445,44 +353,166 @@ fn main() -> ExitCode {
                 max_input_bytes,
                 limits,
             };
-            match app::compare(&args) {
-                Ok(c) => {
-                    if json {
-                        println!(
-                            "{}",
-                            serde_json::to_string_pretty(&c.json).expect("JSON comparison")
-                        );
-                    } else {
-                        print!("{}", c.text);
-                    }
-                    exit::OK
-                }
-                Err(e) => {
-                    eprintln!("pecert: {e}");
-                    exit::BAD_INPUT
-                }
-            }
-        }
-        Command::Fixture { which, dir } => {
-            use pecert::model::fixture;
-            let written = match which {
-                FixtureName::Paper => fixture::write_paper_fixture(&dir),
-                FixtureName::Switching => fixture::write_switching_fixture(&dir),
-                FixtureName::FiniteLog => fixture::write_finite_log_fixture(&dir),
-            };
-            match written {
-                Ok(()) => {
-                    println!("wrote {}/network.toml and weights.csv", dir.display());
-                    exit::OK
-                }
-                Err(e) => {
-                    eprintln!("pecert: {}: {e}", dir.display());
-                    exit::BAD_INPUT
-                }
-            }
-        }
+            compare(&args, json)
+        }),
+        Command::Fixture { which, dir } => fixture(which, &dir),
     };
     ExitCode::from(code as u8)
+}
+
+/// `pecert certify`: the report, then the certificate written to `--out` (if given). Exit 1
+/// when a requirement of the network file is not met (once the certificate recording the
+/// verdicts is written), 2 on bad input.
+fn certify(args: &CertifyArgs, quiet: bool) -> i32 {
+    // Shown only on a terminal and only once the work takes a noticeable time.
+    let mut spinner = Spinner::new("certifying", enabled(quiet));
+    let result = app::certify(args);
+    spinner.finish();
+    let c = match result {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("pecert: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    print!("{}", app::certify_report(&c));
+    // An unmet requirement is exit 1, once the certificate (recording the verdicts) is
+    // written.
+    let done = if c.requirements_met() {
+        exit::OK
+    } else {
+        let v = &c.certificate.requirements;
+        let unmet = v.iter().filter(|v| !v.met).count();
+        eprintln!(
+            "pecert: {}: requirements of the network file not met: {unmet} of {}",
+            c.network.path.display(),
+            v.len()
+        );
+        exit::REFUSED
+    };
+    match &args.out {
+        Some(path) => match app::write_certificate(path, &c) {
+            Ok(()) => {
+                println!("certificate written to {}", path.display());
+                done
+            }
+            Err(e) => {
+                eprintln!("pecert: {e}");
+                exit::BAD_INPUT
+            }
+        },
+        None => {
+            println!("(no --out FILE: certificate not written)");
+            done
+        }
+    }
+}
+
+/// `pecert check`: re-proves each certificate, its inputs confined to the working
+/// directory's tree and the `--allow-inputs` folders; the exit code of the report.
+fn check(
+    certificates: &[PathBuf],
+    allow_inputs: &[PathBuf],
+    max_input_bytes: Option<u64>,
+    limits: &pecert::model::WorkLimits,
+    format: CheckFormat,
+) -> i32 {
+    match pecert::model::Confinement::new(allow_inputs) {
+        Ok(confinement) => {
+            let policy = pecert::model::InputPolicy {
+                max_bytes: max_input_bytes.unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
+                confinement: Some(confinement),
+            };
+            let checked = app::check_as(certificates, &policy, limits, format);
+            print!("{}", checked.report);
+            for e in &checked.errors {
+                eprintln!("pecert: {e}");
+            }
+            checked.code
+        }
+        Err(e) => {
+            eprintln!("pecert: {e}");
+            exit::BAD_INPUT
+        }
+    }
+}
+
+/// `pecert simulate`: the summary (text, or JSON with `--json`); a violated envelope is a
+/// soundness bug, said on stderr too.
+fn simulate(args: &app::SimulateArgs, json: bool) -> i32 {
+    match app::simulate(args) {
+        Ok(s) => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&s.json).expect("JSON summary")
+                );
+            } else {
+                print!("{}", s.text);
+            }
+            if s.code != exit::OK {
+                eprintln!(
+                    "pecert: SOUNDNESS BUG: a certified envelope lies below the exact \
+                     simulation (see the summary); please report it"
+                );
+            }
+            s.code
+        }
+        Err(e) => {
+            eprintln!("pecert: {e}");
+            exit::BAD_INPUT
+        }
+    }
+}
+
+/// `pecert compare`: the table (text, or JSON with `--json`).
+fn compare(args: &app::CompareArgs, json: bool) -> i32 {
+    match app::compare(args) {
+        Ok(c) => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&c.json).expect("JSON comparison")
+                );
+            } else {
+                print!("{}", c.text);
+            }
+            exit::OK
+        }
+        Err(e) => {
+            eprintln!("pecert: {e}");
+            exit::BAD_INPUT
+        }
+    }
+}
+
+/// `pecert fixture`: writes one of the built-in example networks into `dir`.
+fn fixture(which: FixtureName, dir: &std::path::Path) -> i32 {
+    use pecert::model::fixture;
+    let written = match which {
+        FixtureName::Paper => fixture::write_paper_fixture(dir),
+        FixtureName::Switching => fixture::write_switching_fixture(dir),
+        FixtureName::FiniteLog => fixture::write_finite_log_fixture(dir),
+    };
+    match written {
+        Ok(()) => {
+            println!("wrote {}/network.toml and weights.csv", dir.display());
+            exit::OK
+        }
+        Err(e) => {
+            eprintln!("pecert: {}: {e}", dir.display());
+            exit::BAD_INPUT
+        }
+    }
+}
+
+/// Runs `command` with the work limits of `--limit NAME=VALUE` flags, or returns exit code 2
+/// after printing why they are bad.
+fn with_limits(specs: &[String], command: impl FnOnce(pecert::model::WorkLimits) -> i32) -> i32 {
+    match limits_or_exit(specs) {
+        Ok(limits) => command(limits),
+        Err(code) => code,
+    }
 }
 
 /// The work limits of `--limit NAME=VALUE` flags, or the exit code 2 after printing why.
