@@ -25,5 +25,5 @@ pub use read::{
     DEFAULT_MAX_INPUT_BYTES,
 };
 pub use signals::{Hold, Signals};
-pub use tree::TreeCoords;
+pub use tree::{TreeCoords, TreePaths};
 pub use weights::WeightTable;

@@ -21,15 +21,8 @@ impl TreeCoords {
     /// Tree coordinates for the spanning tree `tree` (checked by the caller with
     /// [`Graph::check_spanning_tree`]).
     pub fn new(graph: &Graph, tree: &[usize]) -> TreeCoords {
-        let n = graph.n();
         let p = tree.len();
-        // Adjacency of the tree: (neighbour, tree row, +1 if moving head-ward along the edge).
-        let mut adj: Vec<Vec<(usize, usize, i8)>> = vec![Vec::new(); n];
-        for (a, &e) in tree.iter().enumerate() {
-            let ed = &graph.edges[e];
-            adj[ed.tail].push((ed.head, a, 1));
-            adj[ed.head].push((ed.tail, a, -1));
-        }
+        let paths = TreePaths::new(graph, tree);
         let mut r = vec![vec![0i8; graph.m()]; p];
         for (e, ed) in graph.edges.iter().enumerate() {
             if let Some(a) = tree.iter().position(|&t| t == e) {
@@ -38,7 +31,7 @@ impl TreeCoords {
             }
             // D_T x = e_head − e_tail: walk the tree path tail → head; traversing a tree edge
             // from its tail to its head contributes +1, the other way −1 (telescoping sum).
-            for (a, s) in tree_path(&adj, ed.tail, ed.head) {
+            for (a, s) in paths.path(ed.tail, ed.head) {
                 r[a][e] = s;
             }
         }
@@ -68,33 +61,54 @@ impl TreeCoords {
     }
 }
 
-/// Signed tree path from `from` to `to`: (tree row, sign) pairs.
-fn tree_path(adj: &[Vec<(usize, usize, i8)>], from: usize, to: usize) -> Vec<(usize, i8)> {
-    let n = adj.len();
-    let mut prev: Vec<Option<(usize, usize, i8)>> = vec![None; n];
-    let mut seen = vec![false; n];
-    let mut stack = vec![from];
-    seen[from] = true;
-    while let Some(v) = stack.pop() {
-        if v == to {
-            break;
+/// The paths of a spanning tree (exact, integer data).
+pub struct TreePaths {
+    /// Per node: (neighbour, tree row, +1 if moving head-ward along the edge), in tree order.
+    adj: Vec<Vec<(usize, usize, i8)>>,
+}
+
+impl TreePaths {
+    /// The adjacency of the spanning tree `tree` (edge indices; row `a` is `tree[a]`).
+    pub fn new(graph: &Graph, tree: &[usize]) -> TreePaths {
+        let mut adj: Vec<Vec<(usize, usize, i8)>> = vec![Vec::new(); graph.n()];
+        for (a, &e) in tree.iter().enumerate() {
+            let ed = &graph.edges[e];
+            adj[ed.tail].push((ed.head, a, 1));
+            adj[ed.head].push((ed.tail, a, -1));
         }
-        for &(u, a, s) in &adj[v] {
-            if !seen[u] {
-                seen[u] = true;
-                prev[u] = Some((v, a, s));
-                stack.push(u);
+        TreePaths { adj }
+    }
+
+    /// The signed tree path from `from` to `to`: (tree row, sign) pairs, listed from the
+    /// `to` end; the sign is +1 where the path runs along an edge from its tail to its head.
+    pub fn path(&self, from: usize, to: usize) -> Vec<(usize, i8)> {
+        let adj = &self.adj;
+        let n = adj.len();
+        let mut prev: Vec<Option<(usize, usize, i8)>> = vec![None; n];
+        let mut seen = vec![false; n];
+        let mut stack = vec![from];
+        seen[from] = true;
+        while let Some(v) = stack.pop() {
+            if v == to {
+                break;
+            }
+            for &(u, a, s) in &adj[v] {
+                if !seen[u] {
+                    seen[u] = true;
+                    prev[u] = Some((v, a, s));
+                    stack.push(u);
+                }
             }
         }
+        let mut path = Vec::new();
+        let mut v = to;
+        while v != from {
+            let (u, a, s) = prev[v].expect("spanning tree connects every pair");
+            path.push((a, s));
+            v = u;
+        }
+        path
     }
-    let mut path = Vec::new();
-    let mut v = to;
-    while v != from {
-        let (u, a, s) = prev[v].expect("spanning tree connects every pair");
-        path.push((a, s));
-        v = u;
-    }
-    path
 }
 
 #[cfg(test)]
