@@ -26,6 +26,7 @@ use crate::optimize::{Optimized, SolverSettings};
 use crate::rigor::pe::WindowProblem;
 use crate::rigor::transition::{factor_bound, on_disagreement, Grid, HeldFactors};
 use crate::rigor::window::CumulativeIntegrals;
+use crate::rigor::Interval;
 
 /// Options of `pecert certify`.
 #[derive(Clone, Debug, Default)]
@@ -142,154 +143,37 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     if bounds.contains(BoundName::PaperBest) {
         check_paper_best_work(limits, &net)?;
     }
-    // Asked for by name, a Lyapunov SDP above the limit is refused; implied by --optimize
-    // alone, it is skipped with that status (the other bounds still stand).
-    let named = |b| args.bounds.as_ref().is_some_and(|l| l.contains(&b));
-    if named(BoundName::Lyapunov) {
-        let p = net.graph.n().saturating_sub(1);
-        limits.require(
-            "lyapunov_dim",
-            p as f64,
-            Path::new(COMMAND_LINE),
-            "--bounds",
-            &format!("the Lyapunov SDP over {p}×{p} metrics"),
-        )?;
-    }
-    // The transition work limits bind only when a transition-based bound is asked for.
-    let transition_limits = bounds.needs_transitions().then_some(limits);
+    check_lyapunov_named(args, &net)?;
     let cl = Path::new(COMMAND_LINE);
     if let Some(g) = &args.gain {
         let g = parse_override(g, "--gain")?;
         check_gain(&g, cl, "--gain")?;
         net.gain = g;
     }
-    let (tree, tree_source) = match (&args.tree, &net.certify.tree) {
-        (Some(names), _) => (parse_tree_names(&net.graph, names, cl, "--tree")?, "--tree"),
-        (None, Some(names)) => (
-            parse_tree_names(&net.graph, names, &net.path, "certify.tree")?,
-            "network file",
-        ),
-        (None, None) => (default_tree(&net), "default: maximum integrated weight"),
-    };
+    let (tree, tree_source) = choose_tree(args, &net)?;
     let cum = CumulativeIntegrals::new(&net.signals);
-    let window = match &args.window {
-        Some(w) => {
-            let w = parse_override(w, "--window")?;
-            check_window(&net, &w, cl, "--window")?;
-            if let Some(limits) = transition_limits {
-                check_transition_work(limits, &net, &cum, w.enclosure, cl, "--window")?;
-            }
-            Some((w.enclosure, "--window"))
-        }
-        None => match net.certify.window {
-            Some(w) => {
-                let field = "certify.window";
-                if let Some(limits) = transition_limits {
-                    check_transition_work(limits, &net, &cum, w.enclosure, &net.path, field)?;
-                }
-                Some((w.enclosure, "network file"))
-            }
-            None => {
-                // The default windows: the period, or j/8 of the horizon (the shortest first).
-                if let (Some(&w), Some(limits)) = (default_windows(&net).first(), transition_limits)
-                {
-                    let file = net.signals.file.clone();
-                    check_transition_work(limits, &net, &cum, w, &file, "signals")?;
-                }
-                None
-            }
-        },
-    };
+    // The transition work limits bind only when a transition-based bound is asked for.
+    let transition_limits = bounds.needs_transitions().then_some(limits);
+    let window = choose_window(args, &net, &cum, transition_limits)?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("certificate.json"));
+    let settle_eps = all_settle_eps(args, &net, &bounds)?;
     // paper_best needs only the signals, so its search runs beside the PE analysis and the
     // transitions (each is deterministic on its own: the certificate does not depend on the
     // threads).
     let want_best = bounds.contains(BoundName::PaperBest);
-    // No --eps list (a library caller's default arguments): the CLI's default.
-    let default_eps: Vec<Decimal>;
-    let eps_asked = if args.eps.is_empty() {
-        default_eps = DEFAULT_EPS
-            .split(',')
-            .map(|e| parse_eps(e).expect("the default ε parse"))
-            .collect();
-        &default_eps
-    } else {
-        &args.eps
-    };
-    let mut settle_eps = settle_eps(eps_asked, &net);
-    for e in ENVELOPE_EPS.split(',') {
-        let e = parse_eps(e).expect("the envelope's levels parse");
-        if !settle_eps
-            .iter()
-            .any(|o| o.enclosure.inf() == e.enclosure.inf())
-        {
-            settle_eps.push(e);
-        }
-    }
-    // Each ε is a search of its own (bounded by settle_work): bound their number too.
-    if bounds.contains(BoundName::Settle) && settle_eps.len() > MAX_EPS {
-        return Err(InputError::field(
-            Path::new(COMMAND_LINE),
-            "--eps",
-            None,
-            format!(
-                "{} settling-time ε (--eps, [require] settle and the envelope's levels \
-                 {ENVELOPE_EPS} together), more than the {MAX_EPS} one certification computes",
-                settle_eps.len()
-            ),
-        ));
-    }
     let (main, best) = rayon::join(
-        || -> Result<_, InputError> {
-            let (analysis, window_source) = match window {
-                Some((w, src)) => (paper_analysis(&net, &cum, &tree, w), src),
-                None => {
-                    let best = default_windows(&net)
-                        .into_iter()
-                        .map(|w| paper_analysis(&net, &cum, &tree, w))
-                        .max_by(|a, b| rate_key(a).total_cmp(&rate_key(b)))
-                        .ok_or_else(|| {
-                            InputError::file(&net.path, "no window fits the horizon of the signals")
-                        })?;
-                    let src = if net.signals.periodic {
-                        "default: the period"
-                    } else {
-                        "default: best of j/8 of the horizon"
-                    };
-                    (best, src)
-                }
-            };
-            // Only the work of the bounds asked for: no transition without a transition-based bound,
-            // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
-            // The held factors of every segment once (when they fit), for the transitions
-            // and the settling times.
-            let want_settle = bounds.contains(BoundName::Settle);
-            let factors = if bounds.needs_transitions() || want_settle {
-                HeldFactors::new(&net.graph, &cum, net.gain.enclosure)
-            } else {
-                HeldFactors::none()
-            };
-            let transitions = if bounds.needs_transitions() {
-                transition_rates(&net, &cum, &analysis, &factors)
-            } else {
-                TransitionRates::default()
-            };
-            let settle = if want_settle {
-                // Each ε as the largest binary64 not above its decimal: a claim for it
-                // holds for the decimal.
-                let eps: Vec<f64> = settle_eps.iter().map(|d| d.enclosure.inf()).collect();
-                settle_claims(&net, &cum, &factors, &eps, limits)
-            } else {
-                Vec::new()
-            };
-            Ok((analysis, window_source, transitions, settle))
-        },
+        || analyse(&net, &cum, &tree, window, &bounds, &settle_eps, limits),
         || want_best.then(|| paper_best(&net, &cum)).flatten(),
     );
-    let (analysis, window_source, mut transitions, settle) = main?;
+    let Analysed {
+        analysis,
+        window_source,
+        mut transitions,
+        settle,
+    } = main?;
     let optimized = args.optimize.then(|| {
         optimize(
             &net,
@@ -327,6 +211,193 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         tree_source,
         window_source,
         settle_eps,
+    })
+}
+
+/// Asked for by name, a Lyapunov SDP above the limit `lyapunov_dim` is refused; implied by
+/// `--optimize` alone, it is skipped with that status (the other bounds still stand).
+fn check_lyapunov_named(args: &CertifyArgs, net: &Network) -> Result<(), InputError> {
+    let limits = &args.limits;
+    let named = |b| args.bounds.as_ref().is_some_and(|l| l.contains(&b));
+    if named(BoundName::Lyapunov) {
+        let p = net.graph.n().saturating_sub(1);
+        limits.require(
+            "lyapunov_dim",
+            p as f64,
+            Path::new(COMMAND_LINE),
+            "--bounds",
+            &format!("the Lyapunov SDP over {p}×{p} metrics"),
+        )?;
+    }
+    Ok(())
+}
+
+/// The tree: `--tree`, else the network file's `certify.tree`, else the default (maximum
+/// integrated weight); with where it came from.
+fn choose_tree(
+    args: &CertifyArgs,
+    net: &Network,
+) -> Result<(Vec<usize>, &'static str), InputError> {
+    let cl = Path::new(COMMAND_LINE);
+    Ok(match (&args.tree, &net.certify.tree) {
+        (Some(names), _) => (parse_tree_names(&net.graph, names, cl, "--tree")?, "--tree"),
+        (None, Some(names)) => (
+            parse_tree_names(&net.graph, names, &net.path, "certify.tree")?,
+            "network file",
+        ),
+        (None, None) => (default_tree(net), "default: maximum integrated weight"),
+    })
+}
+
+/// The window: `--window`, else the network file's `certify.window`, else `None` (the
+/// default windows, tried in turn); each within the transition work limits when those bind.
+fn choose_window(
+    args: &CertifyArgs,
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    transition_limits: Option<&WorkLimits>,
+) -> Result<Option<(Interval, &'static str)>, InputError> {
+    let cl = Path::new(COMMAND_LINE);
+    Ok(match &args.window {
+        Some(w) => {
+            let w = parse_override(w, "--window")?;
+            check_window(net, &w, cl, "--window")?;
+            if let Some(limits) = transition_limits {
+                check_transition_work(limits, net, cum, w.enclosure, cl, "--window")?;
+            }
+            Some((w.enclosure, "--window"))
+        }
+        None => match net.certify.window {
+            Some(w) => {
+                let field = "certify.window";
+                if let Some(limits) = transition_limits {
+                    check_transition_work(limits, net, cum, w.enclosure, &net.path, field)?;
+                }
+                Some((w.enclosure, "network file"))
+            }
+            None => {
+                // The default windows: the period, or j/8 of the horizon (the shortest first).
+                if let (Some(&w), Some(limits)) = (default_windows(net).first(), transition_limits)
+                {
+                    let file = net.signals.file.clone();
+                    check_transition_work(limits, net, cum, w, &file, "signals")?;
+                }
+                None
+            }
+        },
+    })
+}
+
+/// The `ε` of the settle claims: `--eps` (or the default), the required ones, then the
+/// envelope's levels; at most [`MAX_EPS`] when `settle` is asked for.
+fn all_settle_eps(
+    args: &CertifyArgs,
+    net: &Network,
+    bounds: &BoundSet,
+) -> Result<Vec<Decimal>, InputError> {
+    // No --eps list (a library caller's default arguments): the CLI's default.
+    let default_eps: Vec<Decimal>;
+    let eps_asked = if args.eps.is_empty() {
+        default_eps = DEFAULT_EPS
+            .split(',')
+            .map(|e| parse_eps(e).expect("the default ε parse"))
+            .collect();
+        &default_eps
+    } else {
+        &args.eps
+    };
+    let mut settle_eps = settle_eps(eps_asked, net);
+    for e in ENVELOPE_EPS.split(',') {
+        let e = parse_eps(e).expect("the envelope's levels parse");
+        if !settle_eps
+            .iter()
+            .any(|o| o.enclosure.inf() == e.enclosure.inf())
+        {
+            settle_eps.push(e);
+        }
+    }
+    // Each ε is a search of its own (bounded by settle_work): bound their number too.
+    if bounds.contains(BoundName::Settle) && settle_eps.len() > MAX_EPS {
+        return Err(InputError::field(
+            Path::new(COMMAND_LINE),
+            "--eps",
+            None,
+            format!(
+                "{} settling-time ε (--eps, [require] settle and the envelope's levels \
+                 {ENVELOPE_EPS} together), more than the {MAX_EPS} one certification computes",
+                settle_eps.len()
+            ),
+        ));
+    }
+    Ok(settle_eps)
+}
+
+/// What the analyses of one certification found.
+struct Analysed {
+    analysis: PaperAnalysis,
+    window_source: &'static str,
+    transitions: TransitionRates,
+    settle: Vec<(f64, Result<SettleTime, String>)>,
+}
+
+/// `lambda`, PE and the paper's rate for the window (or the best default window), then only
+/// the work of the bounds asked for: no transition without a transition-based bound, no
+/// settling time without `settle`.
+fn analyse(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    tree: &[usize],
+    window: Option<(Interval, &'static str)>,
+    bounds: &BoundSet,
+    settle_eps: &[Decimal],
+    limits: &WorkLimits,
+) -> Result<Analysed, InputError> {
+    let (analysis, window_source) = match window {
+        Some((w, src)) => (paper_analysis(net, cum, tree, w), src),
+        None => {
+            let best = default_windows(net)
+                .into_iter()
+                .map(|w| paper_analysis(net, cum, tree, w))
+                .max_by(|a, b| rate_key(a).total_cmp(&rate_key(b)))
+                .ok_or_else(|| {
+                    InputError::file(&net.path, "no window fits the horizon of the signals")
+                })?;
+            let src = if net.signals.periodic {
+                "default: the period"
+            } else {
+                "default: best of j/8 of the horizon"
+            };
+            (best, src)
+        }
+    };
+    // Only the work of the bounds asked for: no transition without a transition-based bound,
+    // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
+    // The held factors of every segment once (when they fit), for the transitions
+    // and the settling times.
+    let want_settle = bounds.contains(BoundName::Settle);
+    let factors = if bounds.needs_transitions() || want_settle {
+        HeldFactors::new(&net.graph, cum, net.gain.enclosure)
+    } else {
+        HeldFactors::none()
+    };
+    let transitions = if bounds.needs_transitions() {
+        transition_rates(net, cum, &analysis, &factors)
+    } else {
+        TransitionRates::default()
+    };
+    let settle = if want_settle {
+        // Each ε as the largest binary64 not above its decimal: a claim for it
+        // holds for the decimal.
+        let eps: Vec<f64> = settle_eps.iter().map(|d| d.enclosure.inf()).collect();
+        settle_claims(net, cum, &factors, &eps, limits)
+    } else {
+        Vec::new()
+    };
+    Ok(Analysed {
+        analysis,
+        window_source,
+        transitions,
+        settle,
     })
 }
 

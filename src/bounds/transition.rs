@@ -529,7 +529,7 @@ pub fn periodic_rate(a: &IMatrix, period: Interval, eta: f64) -> Option<Contract
 /// `c₁ ≈ 1`, with its sandwich `c₁G₀ ≺ P ≺ c₂G₀` proved.
 fn stein_metric(am: &DMatrix<f64>, eta: f64) -> Option<(DMatrix<f64>, IMatrix, f64, f64)> {
     let n1 = am.nrows();
-    let spectral = super::float::spectral_radius(&am)?;
+    let spectral = super::float::spectral_radius(am)?;
     if !(spectral > 0.0 && spectral < 1.0) {
         return None;
     }

@@ -87,33 +87,30 @@ pub fn errors(outcomes: &[Outcome]) -> Vec<String> {
 pub fn text(outcomes: &[Outcome]) -> String {
     let mut out = String::new();
     for (p, o) in outcomes {
-        match o {
-            Ok(report) => {
-                let _ = writeln!(out, "{}", p.display());
-                for r in &report.results {
-                    let _ = writeln!(out, "  {r}");
-                }
-                for q in &report.requirements {
-                    let _ = writeln!(out, "  {q}");
-                }
-                let requirements = if report.requirements.is_empty() {
-                    String::new()
-                } else {
-                    format!(
-                        "; {} requirements, {} unmet",
-                        report.requirements.len(),
-                        unmet(report)
-                    )
-                };
-                let _ = writeln!(
-                    out,
-                    "  {}: {} claims, {} refused{requirements}",
-                    if report.passed() { "ok" } else { "FAILED" },
-                    report.results.len(),
-                    refused(report)
-                );
+        if let Ok(report) = o {
+            let _ = writeln!(out, "{}", p.display());
+            for r in &report.results {
+                let _ = writeln!(out, "  {r}");
             }
-            Err(_) => {}
+            for q in &report.requirements {
+                let _ = writeln!(out, "  {q}");
+            }
+            let requirements = if report.requirements.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; {} requirements, {} unmet",
+                    report.requirements.len(),
+                    unmet(report)
+                )
+            };
+            let _ = writeln!(
+                out,
+                "  {}: {} claims, {} refused{requirements}",
+                if report.passed() { "ok" } else { "FAILED" },
+                report.results.len(),
+                refused(report)
+            );
         }
     }
     out

@@ -343,6 +343,60 @@ fn minus(s: &str) -> String {
 
 /// Renders one panel whose top is at `y`; returns the bottom.
 fn render_panel(o: &mut String, p: &Panel, idx: usize, y: f64, width: f64) -> f64 {
+    let (xa, ya, plot_h) = panel_axes(p, y, width);
+    let (x0, x1, top, bottom) = (xa.p0, xa.p1, ya.p1, ya.p0);
+    let plot_w = x1 - x0;
+    let _ = writeln!(o, "<g class=\"panel\" data-index=\"{idx}\">");
+    let _ = writeln!(
+        o,
+        "<text class=\"panel-title\" x=\"{x0}\" y=\"{:.1}\" font-size=\"14\" \
+         font-weight=\"bold\">{}</text>",
+        y + 18.0,
+        esc(&p.title)
+    );
+    let _ = writeln!(
+        o,
+        "<clipPath id=\"clip{idx}\"><rect x=\"{x0}\" y=\"{top:.1}\" width=\"{plot_w}\" \
+         height=\"{plot_h:.1}\"/></clipPath>"
+    );
+    let (grid, labels) = grid_and_ticks(&xa, &ya, plot_h);
+    o.push_str(&grid);
+    // Series, clipped to the plotting area.
+    let _ = writeln!(o, "<g clip-path=\"url(#clip{idx})\">");
+    for s in &p.series {
+        render_series(o, s, &xa, &ya);
+    }
+    o.push_str("</g>\n");
+    // Frame, tick labels, axis labels.
+    let _ = writeln!(
+        o,
+        "<rect x=\"{x0}\" y=\"{top:.1}\" width=\"{plot_w}\" height=\"{plot_h:.1}\" \
+         fill=\"none\" stroke=\"#000000\"/>"
+    );
+    o.push_str(&labels);
+    let _ = writeln!(
+        o,
+        "<text class=\"axis-label\" data-axis=\"x\" x=\"{:.1}\" y=\"{:.1}\" font-size=\"13\" \
+         text-anchor=\"middle\">{}</text>",
+        x0 + plot_w / 2.0,
+        bottom + 38.0,
+        esc(&axis_title(&p.x_label, p.x_scale))
+    );
+    let (lx, ly) = (22.0, top + plot_h / 2.0);
+    let _ = writeln!(
+        o,
+        "<text class=\"axis-label\" data-axis=\"y\" x=\"{lx}\" y=\"{ly:.1}\" font-size=\"13\" \
+         text-anchor=\"middle\" transform=\"rotate(-90 {lx} {ly:.1})\">{}</text>",
+        esc(&axis_title(&p.y_label, p.y_scale))
+    );
+    let end = legend_and_notes(o, p, x0, x1, bottom);
+    o.push_str("</g>\n");
+    end
+}
+
+/// The panel's axes: data ranges padded (equal units on both axes when asked, for linear
+/// scales), the plotting area below the title at `y`; and the area's height.
+fn panel_axes(p: &Panel, y: f64, width: f64) -> (Axis, Axis, f64) {
     let x0 = LEFT;
     let x1 = width - RIGHT;
     let plot_w = x1 - x0;
@@ -378,25 +432,21 @@ fn render_panel(o: &mut String, p: &Panel, idx: usize, y: f64, width: f64) -> f6
         p0: bottom,
         p1: top,
     };
-    let _ = writeln!(o, "<g class=\"panel\" data-index=\"{idx}\">");
-    let _ = writeln!(
-        o,
-        "<text class=\"panel-title\" x=\"{x0}\" y=\"{:.1}\" font-size=\"14\" \
-         font-weight=\"bold\">{}</text>",
-        y + 18.0,
-        esc(&p.title)
-    );
-    let _ = writeln!(
-        o,
-        "<clipPath id=\"clip{idx}\"><rect x=\"{x0}\" y=\"{top:.1}\" width=\"{plot_w}\" \
-         height=\"{plot_h:.1}\"/></clipPath>"
-    );
+    (xa, ya, plot_h)
+}
+
+/// The grid lines and tick marks (one string) and the tick labels (another): labels are
+/// drawn over the series, the grid under them. `plot_h` is the area's height as laid out.
+fn grid_and_ticks(xa: &Axis, ya: &Axis, plot_h: f64) -> (String, String) {
+    let (x0, x1, top, bottom) = (xa.p0, xa.p1, ya.p1, ya.p0);
+    let (xl, xh, yl, yh) = (xa.lo, xa.hi, ya.lo, ya.hi);
+    let plot_w = x1 - x0;
     // Grid and ticks.
     let tx = |u: f64| x0 + (u - xl) / (xh - xl) * plot_w;
     let ty = |u: f64| bottom - (u - yl) / (yh - yl) * plot_h;
     let mut grid = String::new();
     let mut labels = String::new();
-    for (u, label, major) in ticks(&xa) {
+    for (u, label, major) in ticks(xa) {
         let px = tx(u);
         if px < x0 - 0.5 || px > x1 + 0.5 {
             continue;
@@ -417,7 +467,7 @@ fn render_panel(o: &mut String, p: &Panel, idx: usize, y: f64, width: f64) -> f6
         );
         tick_text(&mut labels, &label, px, bottom + 19.0, "middle");
     }
-    for (u, label, major) in ticks(&ya) {
+    for (u, label, major) in ticks(ya) {
         let py = ty(u);
         if py < top - 0.5 || py > bottom + 0.5 {
             continue;
@@ -436,35 +486,11 @@ fn render_panel(o: &mut String, p: &Panel, idx: usize, y: f64, width: f64) -> f6
         );
         tick_text(&mut labels, &label, x0 - 9.0, py + 4.0, "end");
     }
-    o.push_str(&grid);
-    // Series, clipped to the plotting area.
-    let _ = writeln!(o, "<g clip-path=\"url(#clip{idx})\">");
-    for s in &p.series {
-        render_series(o, s, &xa, &ya);
-    }
-    o.push_str("</g>\n");
-    // Frame, tick labels, axis labels.
-    let _ = writeln!(
-        o,
-        "<rect x=\"{x0}\" y=\"{top:.1}\" width=\"{plot_w}\" height=\"{plot_h:.1}\" \
-         fill=\"none\" stroke=\"#000000\"/>"
-    );
-    o.push_str(&labels);
-    let _ = writeln!(
-        o,
-        "<text class=\"axis-label\" data-axis=\"x\" x=\"{:.1}\" y=\"{:.1}\" font-size=\"13\" \
-         text-anchor=\"middle\">{}</text>",
-        x0 + plot_w / 2.0,
-        bottom + 38.0,
-        esc(&axis_title(&p.x_label, p.x_scale))
-    );
-    let (lx, ly) = (22.0, top + plot_h / 2.0);
-    let _ = writeln!(
-        o,
-        "<text class=\"axis-label\" data-axis=\"y\" x=\"{lx}\" y=\"{ly:.1}\" font-size=\"13\" \
-         text-anchor=\"middle\" transform=\"rotate(-90 {lx} {ly:.1})\">{}</text>",
-        esc(&axis_title(&p.y_label, p.y_scale))
-    );
+    (grid, labels)
+}
+
+/// The legend (rows below the axis label) and the notes; returns the panel's lower edge.
+fn legend_and_notes(o: &mut String, p: &Panel, x0: f64, x1: f64, bottom: f64) -> f64 {
     // Legend (below the axis label) and notes.
     let mut ly = bottom + 62.0;
     let mut lx = x0;
@@ -513,7 +539,6 @@ fn render_panel(o: &mut String, p: &Panel, idx: usize, y: f64, width: f64) -> f6
         );
         ly += LEGEND_ROW;
     }
-    o.push_str("</g>\n");
     ly - LEGEND_ROW + 6.0
 }
 

@@ -70,6 +70,30 @@ pub fn summary_text(
     written: &Written,
 ) -> String {
     let mut o = String::new();
+    trajectory_lines(&mut o, net, spec, trace, checks);
+    envelope_lines(&mut o, trace, checks);
+    if let Some(p) = &written.csv {
+        let _ = writeln!(
+            o,
+            "wrote     {} (trace, {} rows)",
+            p.display(),
+            trace.times.len()
+        );
+    }
+    if let Some(p) = &written.plot {
+        let _ = writeln!(o, "wrote     {} (plot)", p.display());
+    }
+    o
+}
+
+/// The run, the consensus mean, the final norms, and the norms on the envelopes' trees.
+fn trajectory_lines(
+    o: &mut String,
+    net: &Network,
+    spec: &SimSpec,
+    trace: &Trace,
+    checks: &[EnvelopeCheck],
+) {
     let t0 = trace.times[0];
     let last = trace.times.len() - 1;
     let two_d = trace.y.is_some();
@@ -150,6 +174,12 @@ pub fn summary_text(
             by.join(", ")
         );
     }
+}
+
+/// One line per certified envelope (held at every output time, or where it was violated),
+/// then the verdict over all of them.
+fn envelope_lines(o: &mut String, trace: &Trace, checks: &[EnvelopeCheck]) {
+    let t0 = trace.times[0];
     if checks.is_empty() {
         let _ = writeln!(o, "envelope  none certified");
     }
@@ -206,18 +236,6 @@ pub fn summary_text(
             "SOUNDNESS BUG: a certified envelope is below the exact simulation; please report it"
         );
     }
-    if let Some(p) = &written.csv {
-        let _ = writeln!(
-            o,
-            "wrote     {} (trace, {} rows)",
-            p.display(),
-            trace.times.len()
-        );
-    }
-    if let Some(p) = &written.plot {
-        let _ = writeln!(o, "wrote     {} (plot)", p.display());
-    }
-    o
 }
 
 /// The JSON `pecert simulate --json` prints. Simulated values are rounded to 10 significant
