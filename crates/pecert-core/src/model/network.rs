@@ -409,7 +409,7 @@ impl<'a> Source<'a> {
         if let Some(w) = &c.window {
             let window = src.number(w, "certify.window")?;
             check_window_at(
-                &net,
+                net,
                 &window,
                 path,
                 "certify.window",
@@ -972,7 +972,24 @@ impl<'a> Source<'a> {
         edges: Option<&Spanned<Vec<Spanned<RawEdge>>>>,
     ) -> Result<Graph, InputError> {
         let nodes_raw = self.required(nodes, "nodes", None)?;
-        let names: Vec<String> = match nodes_raw.get_ref() {
+        let names = self.node_names(nodes_raw)?;
+        let edges_raw = self.required(edges, "edges", None)?;
+        if edges_raw.get_ref().is_empty() {
+            return Err(self.field_at("edges", edges_raw.span(), "expected at least one edge"));
+        }
+        let out = self.edges(edges_raw.get_ref(), &names)?;
+        let graph = Graph {
+            nodes: names,
+            edges: out,
+        };
+        self.check_connected(&graph, edges_raw.span())?;
+        Ok(graph)
+    }
+
+    /// The node names: `1 … n` for a count, else the names given (non-empty, distinct, at
+    /// least two).
+    fn node_names(&self, nodes_raw: &Spanned<RawNodes>) -> Result<Vec<String>, InputError> {
+        Ok(match nodes_raw.get_ref() {
             RawNodes::Count(n) => {
                 if *n < 2 || *n > MAX_NODES {
                     return Err(self.field_at(
@@ -1016,11 +1033,12 @@ impl<'a> Source<'a> {
                 }
                 list.iter().map(|s| s.get_ref().clone()).collect()
             }
-        };
-        let edges_raw = self.required(edges, "edges", None)?;
-        if edges_raw.get_ref().is_empty() {
-            return Err(self.field_at("edges", edges_raw.span(), "expected at least one edge"));
-        }
+        })
+    }
+
+    /// The edges: each named (or `e1, e2, …`), not `t`, distinct, between two different
+    /// known nodes.
+    fn edges(&self, edges: &[Spanned<RawEdge>], names: &[String]) -> Result<Vec<Edge>, InputError> {
         let node_index = |s: &Spanned<String>| -> Result<usize, InputError> {
             names.iter().position(|n| n == s.get_ref()).ok_or_else(|| {
                 self.field_at(
@@ -1034,9 +1052,9 @@ impl<'a> Source<'a> {
                 )
             })
         };
-        let mut out: Vec<Edge> = Vec::with_capacity(edges_raw.get_ref().len());
+        let mut out: Vec<Edge> = Vec::with_capacity(edges.len());
         let mut name_lines: Vec<usize> = Vec::new();
-        for (k, e) in edges_raw.get_ref().iter().enumerate() {
+        for (k, e) in edges.iter().enumerate() {
             let raw = e.get_ref();
             let (name, span) = match &raw.name {
                 Some(n) => (n.get_ref().clone(), n.span()),
@@ -1079,10 +1097,11 @@ impl<'a> Source<'a> {
             name_lines.push(self.line_of(span));
             out.push(Edge { name, head, tail });
         }
-        let graph = Graph {
-            nodes: names,
-            edges: out,
-        };
+        Ok(out)
+    }
+
+    /// Refuses a graph that is not connected, naming a few components by their first nodes.
+    fn check_connected(&self, graph: &Graph, span: Range<usize>) -> Result<(), InputError> {
         let comps = graph.components();
         if comps.len() > 1 {
             // A few components, each by its first few nodes: the message stays short.
@@ -1101,13 +1120,9 @@ impl<'a> Source<'a> {
                 let sets: Vec<String> = comps[..SHOWN].iter().map(set).collect();
                 format!("{} components: {}, …", comps.len(), sets.join(", "))
             };
-            return Err(self.field_at(
-                "edges",
-                edges_raw.span(),
-                format!("graph is not connected: {what}"),
-            ));
+            return Err(self.field_at("edges", span, format!("graph is not connected: {what}")));
         }
-        Ok(graph)
+        Ok(())
     }
 }
 

@@ -642,22 +642,8 @@ impl Layout {
     /// `e` or the two columns `e_lo`, `e_hi` (any positions, chosen edge by edge). A column
     /// named like an edge is that edge's plain column, before it is read as `<edge>_lo`.
     fn from_header(names: &[String], edges: &[String]) -> Result<Layout, HeaderError> {
-        for (k, c) in names.iter().enumerate() {
-            if let Some(j) = names[..k].iter().position(|d| d == c) {
-                return Err((
-                    Some(k),
-                    format!(
-                        "column `{}` appears more than once in the header (columns {} and {}); \
-                         give each column once",
-                        excerpt(c),
-                        j + 1,
-                        k + 1
-                    ),
-                ));
-            }
-        }
-        let index = |name: &str| names.iter().position(|c| c == name);
-        let t = index("t");
+        no_duplicate_column(names)?;
+        let t = names.iter().position(|c| c == "t");
         let mut used = vec![false; names.len()];
         if let Some(k) = t {
             used[k] = true;
@@ -670,92 +656,22 @@ impl Layout {
         // Per edge: one plain column or a whole pair, not both, not half a pair.
         let mut conflict: Option<HeaderError> = None;
         for e in edges {
-            let plain = index(e);
-            let (lo_name, hi_name) = (format!("{e}_lo"), format!("{e}_hi"));
-            // `<e>_lo` counts as e's band only when it is not itself an edge's name.
-            let band = |n: &str| index(n).filter(|_| !edges.iter().any(|d| d == n));
-            let (lo, hi) = (band(&lo_name), band(&hi_name));
-            for k in [plain, lo, hi].into_iter().flatten() {
+            let (found, columns) = edge_columns(names, edges, e);
+            for k in columns {
                 used[k] = true;
             }
-            let problem = match (plain, lo, hi) {
-                (Some(k), None, None) => {
-                    cols.push(Cols::One(k));
-                    None
+            match found {
+                EdgeCols::Found(c) => cols.push(c),
+                EdgeCols::Missing => missing.push(e),
+                EdgeCols::Conflict(c) => {
+                    conflict.get_or_insert(c);
                 }
-                (None, Some(kl), Some(kh)) => {
-                    cols.push(Cols::LoHi(kl, kh));
-                    None
-                }
-                (None, None, None) => {
-                    missing.push(e);
-                    None
-                }
-                (Some(k), l, h) => {
-                    // `l` or `h` is set (the plain-only case matched above).
-                    let (kb, nb) = match l {
-                        Some(kl) => (kl, &lo_name),
-                        None => (h.unwrap_or(k), &hi_name),
-                    };
-                    Some((
-                        Some(k.max(kb)),
-                        format!(
-                            "edge `{e}` has both a plain column `{e}` and a band column `{nb}`: \
-                             give one column {e}, or both {lo_name} and {hi_name}, not both",
-                            e = excerpt(e),
-                            nb = excerpt(nb),
-                            lo_name = excerpt(&lo_name),
-                            hi_name = excerpt(&hi_name),
-                        ),
-                    ))
-                }
-                (None, Some(k), None) | (None, None, Some(k)) => {
-                    let (have, lack) = if lo.is_some() {
-                        (&lo_name, &hi_name)
-                    } else {
-                        (&hi_name, &lo_name)
-                    };
-                    Some((
-                        Some(k),
-                        format!(
-                            "{} without {}: give both {} and {}, or one column {}",
-                            excerpt(have),
-                            excerpt(lack),
-                            excerpt(&lo_name),
-                            excerpt(&hi_name),
-                            excerpt(e)
-                        ),
-                    ))
-                }
-            };
-            if conflict.is_none() {
-                conflict = problem;
             }
         }
         if let Some(c) = conflict {
             return Err(c);
         }
-        let unexpected: Vec<usize> = (0..names.len()).filter(|&k| !used[k]).collect();
-        if !missing.is_empty() || !unexpected.is_empty() {
-            let mut parts = Vec::new();
-            if !missing.is_empty() {
-                parts.push(format!("missing {}", list_excerpt(missing.iter().copied())));
-            }
-            if !unexpected.is_empty() {
-                parts.push(format!(
-                    "unexpected {}",
-                    list_excerpt(unexpected.iter().map(|&k| names[k].as_str()))
-                ));
-            }
-            return Err((
-                unexpected.first().copied(),
-                format!(
-                    "header columns do not match the edges ({}); expected `t` and, per edge, \
-                     `<edge>` or `<edge>_lo,<edge>_hi`",
-                    parts.join("; ")
-                ),
-            ));
-        }
+        columns_match(names, &missing, &used)?;
         let banded = cols.iter().any(|c| matches!(c, Cols::LoHi(..)));
         Ok(Layout {
             t: t.expect("checked"),
@@ -763,6 +679,113 @@ impl Layout {
             banded,
         })
     }
+}
+
+/// Refuses a header that names a column twice.
+fn no_duplicate_column(names: &[String]) -> Result<(), HeaderError> {
+    for (k, c) in names.iter().enumerate() {
+        if let Some(j) = names[..k].iter().position(|d| d == c) {
+            return Err((
+                Some(k),
+                format!(
+                    "column `{}` appears more than once in the header (columns {} and {}); \
+                     give each column once",
+                    excerpt(c),
+                    j + 1,
+                    k + 1
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What the header gives for one edge.
+enum EdgeCols {
+    Found(Cols),
+    Missing,
+    Conflict(HeaderError),
+}
+
+/// The columns of edge `e`: a plain column `e`, or both `e_lo` and `e_hi` (which count as
+/// `e`'s band only when they are not themselves edges' names); a plain column with a band
+/// column, or half a pair, is a conflict. Also every column it claims.
+fn edge_columns(names: &[String], edges: &[String], e: &str) -> (EdgeCols, Vec<usize>) {
+    let index = |name: &str| names.iter().position(|c| c == name);
+    let plain = index(e);
+    let (lo_name, hi_name) = (format!("{e}_lo"), format!("{e}_hi"));
+    let band = |n: &str| index(n).filter(|_| !edges.iter().any(|d| d == n));
+    let (lo, hi) = (band(&lo_name), band(&hi_name));
+    let claimed = [plain, lo, hi].into_iter().flatten().collect();
+    let found = match (plain, lo, hi) {
+        (Some(k), None, None) => EdgeCols::Found(Cols::One(k)),
+        (None, Some(kl), Some(kh)) => EdgeCols::Found(Cols::LoHi(kl, kh)),
+        (None, None, None) => EdgeCols::Missing,
+        (Some(k), l, h) => {
+            // `l` or `h` is set (the plain-only case matched above).
+            let (kb, nb) = match l {
+                Some(kl) => (kl, &lo_name),
+                None => (h.unwrap_or(k), &hi_name),
+            };
+            EdgeCols::Conflict((
+                Some(k.max(kb)),
+                format!(
+                    "edge `{e}` has both a plain column `{e}` and a band column `{nb}`: \
+                         give one column {e}, or both {lo_name} and {hi_name}, not both",
+                    e = excerpt(e),
+                    nb = excerpt(nb),
+                    lo_name = excerpt(&lo_name),
+                    hi_name = excerpt(&hi_name),
+                ),
+            ))
+        }
+        (None, Some(k), None) | (None, None, Some(k)) => {
+            let (have, lack) = if lo.is_some() {
+                (&lo_name, &hi_name)
+            } else {
+                (&hi_name, &lo_name)
+            };
+            EdgeCols::Conflict((
+                Some(k),
+                format!(
+                    "{} without {}: give both {} and {}, or one column {}",
+                    excerpt(have),
+                    excerpt(lack),
+                    excerpt(&lo_name),
+                    excerpt(&hi_name),
+                    excerpt(e)
+                ),
+            ))
+        }
+    };
+    (found, claimed)
+}
+
+/// Refuses a header with a missing column (`t` or an edge's) or a column no edge claims,
+/// naming them.
+fn columns_match(names: &[String], missing: &[&str], used: &[bool]) -> Result<(), HeaderError> {
+    let unexpected: Vec<usize> = (0..names.len()).filter(|&k| !used[k]).collect();
+    if !missing.is_empty() || !unexpected.is_empty() {
+        let mut parts = Vec::new();
+        if !missing.is_empty() {
+            parts.push(format!("missing {}", list_excerpt(missing.iter().copied())));
+        }
+        if !unexpected.is_empty() {
+            parts.push(format!(
+                "unexpected {}",
+                list_excerpt(unexpected.iter().map(|&k| names[k].as_str()))
+            ));
+        }
+        return Err((
+            unexpected.first().copied(),
+            format!(
+                "header columns do not match the edges ({}); expected `t` and, per edge, \
+                 `<edge>` or `<edge>_lo,<edge>_hi`",
+                parts.join("; ")
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The 1-based character column where each cell of line `line` (1-based) of `bytes` starts,
