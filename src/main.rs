@@ -437,19 +437,24 @@ fn check(
     }
 }
 
+/// Prints a command's result on stdout: its JSON (pretty) with `--json`, else its text.
+fn print_result(json: bool, value: &serde_json::Value, text: &str) {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(value).expect("a JSON value serialises")
+        );
+    } else {
+        print!("{text}");
+    }
+}
+
 /// `pecert simulate`: the summary (text, or JSON with `--json`); a violated envelope is a
 /// soundness bug, said on stderr too.
 fn simulate(args: &app::SimulateArgs, json: bool) -> i32 {
     match app::simulate(args) {
         Ok(s) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&s.json).expect("JSON summary")
-                );
-            } else {
-                print!("{}", s.text);
-            }
+            print_result(json, &s.json, &s.text);
             if s.code != exit::OK {
                 eprintln!(
                     "pecert: SOUNDNESS BUG: a certified envelope lies below the exact \
@@ -469,14 +474,7 @@ fn simulate(args: &app::SimulateArgs, json: bool) -> i32 {
 fn compare(args: &app::CompareArgs, json: bool) -> i32 {
     match app::compare(args) {
         Ok(c) => {
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&c.json).expect("JSON comparison")
-                );
-            } else {
-                print!("{}", c.text);
-            }
+            print_result(json, &c.json, &c.text);
             exit::OK
         }
         Err(e) => {
