@@ -17,6 +17,7 @@ pub mod fixture;
 pub mod optimize;
 pub mod pipeline;
 pub mod report;
+pub mod timings;
 
 /// The model (crate `pecert-core`): what the user wrote, enclosed exactly.
 pub use pecert_core::model;

@@ -81,6 +81,9 @@ Exit codes:
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Print each stage's wall time and the peak memory on stderr (measurement only).
+    #[arg(long, global = true)]
+    timings: bool,
 }
 
 #[derive(Subcommand)]
@@ -260,7 +263,11 @@ enum FixtureName {
 
 /// Runs the command of the command line, one function each; the exit code is theirs.
 fn main() -> ExitCode {
-    let code = match Cli::parse().command {
+    let cli = Cli::parse();
+    if cli.timings {
+        pecert::timings::enable();
+    }
+    let code = match cli.command {
         Command::Certify {
             network,
             gain,
@@ -366,7 +373,7 @@ fn main() -> ExitCode {
 fn certify(args: &CertifyArgs, quiet: bool) -> i32 {
     // Shown only on a terminal and only once the work takes a noticeable time.
     let mut spinner = Spinner::new("certifying", enabled(quiet));
-    let result = app::certify(args);
+    let result = pecert::timings::stage("certify (all stages)", || app::certify(args));
     spinner.finish();
     let c = match result {
         Ok(c) => c,
@@ -391,7 +398,7 @@ fn certify(args: &CertifyArgs, quiet: bool) -> i32 {
         exit::REFUSED
     };
     match &args.out {
-        Some(path) => match app::write_certificate(path, &c) {
+        Some(path) => match pecert::timings::stage("write", || app::write_certificate(path, &c)) {
             Ok(()) => {
                 println!("certificate written to {}", path.display());
                 done
@@ -423,7 +430,9 @@ fn check(
                 max_bytes: max_input_bytes.unwrap_or(pecert::model::DEFAULT_MAX_INPUT_BYTES),
                 confinement: Some(confinement),
             };
-            let checked = app::check_as(certificates, &policy, limits, format);
+            let checked = pecert::timings::stage("check (all certificates)", || {
+                app::check_as(certificates, &policy, limits, format)
+            });
             print!("{}", checked.report);
             for e in &checked.errors {
                 eprintln!("pecert: {e}");

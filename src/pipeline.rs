@@ -27,6 +27,7 @@ use crate::rigor::pe::WindowProblem;
 use crate::rigor::transition::{factor_bound, on_disagreement, Grid, HeldFactors};
 use crate::rigor::window::CumulativeIntegrals;
 use crate::rigor::Interval;
+use crate::timings::stage;
 
 /// Options of `pecert certify`.
 #[derive(Clone, Debug, Default)]
@@ -133,8 +134,9 @@ impl Certified {
 /// Loads the network, applies overrides, analyses, and builds the certificate.
 pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     let limits = &args.limits;
-    let mut net =
-        load_network_limited(&args.network, max_bytes(args.max_input_bytes), Some(limits))?;
+    let mut net = stage("load network and signals", || {
+        load_network_limited(&args.network, max_bytes(args.max_input_bytes), Some(limits))
+    })?;
     limits.check_network(&net)?;
     if let Some(out) = &args.out {
         refuse_input_overwrite(out, &net)?;
@@ -151,7 +153,9 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         net.gain = g;
     }
     let (tree, tree_source) = choose_tree(args, &net)?;
-    let cum = CumulativeIntegrals::new(&net.signals);
+    let cum = stage("cumulative integrals", || {
+        CumulativeIntegrals::new(&net.signals)
+    });
     // The transition work limits bind only when a transition-based bound is asked for.
     let transition_limits = bounds.needs_transitions().then_some(limits);
     let window = choose_window(args, &net, &cum, transition_limits)?;
@@ -166,7 +170,11 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
     let want_best = bounds.contains(BoundName::PaperBest);
     let (main, best) = rayon::join(
         || analyse(&net, &cum, &tree, window, &bounds, &settle_eps, limits),
-        || want_best.then(|| paper_best(&net, &cum)).flatten(),
+        || {
+            want_best
+                .then(|| stage("paper_best", || paper_best(&net, &cum)))
+                .flatten()
+        },
     );
     let Analysed {
         analysis,
@@ -175,30 +183,34 @@ pub fn certify(args: &CertifyArgs) -> Result<Certified, InputError> {
         settle,
     } = main?;
     let optimized = args.optimize.then(|| {
-        optimize(
-            &net,
-            &cum,
-            &analysis,
-            &transitions,
-            bounds.contains(BoundName::Lyapunov),
-            limits,
-        )
+        stage("optimize", || {
+            optimize(
+                &net,
+                &cum,
+                &analysis,
+                &transitions,
+                bounds.contains(BoundName::Lyapunov),
+                limits,
+            )
+        })
     });
     keep_asked_transitions(&mut transitions, &bounds);
     let proved_settle: Vec<SettleTime> = settle
         .iter()
         .filter_map(|(_, r)| r.as_ref().ok().cloned())
         .collect();
-    let certificate = build_certificate(
-        &net,
-        &bounds,
-        &analysis,
-        &transitions,
-        best.as_ref(),
-        &proved_settle,
-        optimized.as_ref(),
-        &out,
-    );
+    let certificate = stage("certificate", || {
+        build_certificate(
+            &net,
+            &bounds,
+            &analysis,
+            &transitions,
+            best.as_ref(),
+            &proved_settle,
+            optimized.as_ref(),
+            &out,
+        )
+    });
     Ok(Certified {
         network: net,
         bounds,
@@ -376,12 +388,16 @@ fn analyse(
     // and the settling times.
     let want_settle = bounds.contains(BoundName::Settle);
     let factors = if bounds.needs_transitions() || want_settle {
-        HeldFactors::new(&net.graph, cum, net.gain.enclosure)
+        stage("held factors", || {
+            HeldFactors::new(&net.graph, cum, net.gain.enclosure)
+        })
     } else {
         HeldFactors::none()
     };
     let transitions = if bounds.needs_transitions() {
-        transition_rates(net, cum, &analysis, &factors)
+        stage("transitions", || {
+            transition_rates(net, cum, &analysis, &factors)
+        })
     } else {
         TransitionRates::default()
     };
@@ -389,7 +405,7 @@ fn analyse(
         // Each ε as the largest binary64 not above its decimal: a claim for it
         // holds for the decimal.
         let eps: Vec<f64> = settle_eps.iter().map(|d| d.enclosure.inf()).collect();
-        settle_claims(net, cum, &factors, &eps, limits)
+        stage("settle", || settle_claims(net, cum, &factors, &eps, limits))
     } else {
         Vec::new()
     };

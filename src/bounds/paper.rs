@@ -7,6 +7,7 @@ use crate::rigor::eigen::{lambda_max, lambda_min};
 use crate::rigor::pe::{integer_matrix, WindowProblem};
 use crate::rigor::rates::{paper_constant, paper_q, paper_rate};
 use crate::rigor::window::CumulativeIntegrals;
+use crate::timings::stage;
 
 use super::pe::{pe_bounds, PeBounds};
 
@@ -42,14 +43,15 @@ pub fn paper_analysis(
 ) -> PaperAnalysis {
     let coords = TreeCoords::new(&net.graph, tree);
     let le = integer_matrix(&coords.le);
-    let lmin = lambda_min(&le).enclosure;
-    let lmax = lambda_max(&le).enclosure;
+    let (lmin, lmax) = stage("lambda(L_e)", || {
+        (lambda_min(&le).enclosure, lambda_max(&le).enclosure)
+    });
     let pb = WindowProblem {
         cum,
         coords: &coords,
         window,
     };
-    let pe = pe_bounds(&pb);
+    let pe = stage("pe", || pe_bounds(&pb));
     let rate = (pe.mu1.enclosure.inf() > 0.0).then(|| {
         let q = paper_q(
             net.gain.enclosure,
