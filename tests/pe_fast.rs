@@ -327,3 +327,121 @@ fn covering_pe_bounds_do_not_depend_on_the_thread_count() {
     assert_eq!(format!("{one:?}"), format!("{:?}", run(2)));
     assert_eq!(format!("{one:?}"), format!("{:?}", run(3)));
 }
+
+/// The silent-window search (`rigor::pe::silent_window`, one sliding pass of per-edge counts
+/// per kind of anchored window) against its definition, evaluated directly at every sample
+/// on the test's own numbers: the window `[t_i, t_i + T]` (or `[t_i − T, t_i]`) is silent when
+/// the edges with a nonzero weight on a segment meeting it do not connect the graph
+/// (union–find). Sparse random signals (70 % dropped links), periodic and not, windows of a
+/// few steps: the first silent window in sample order is the one reported, and none is
+/// reported when there is none.
+#[test]
+fn silent_window_is_the_first_by_definition() {
+    use pecert::rigor::pe::silent_window;
+    let mut found = 0;
+    for seed in 0..40u64 {
+        let periodic = seed % 2 == 1;
+        let mut rng = ChaCha8Rng::seed_from_u64(1000 + seed);
+        let d = Draw {
+            nodes: 3..=6,
+            extra: 0..=4,
+            samples: 40..=90,
+            step: (0.05, 0.15),
+            p_zero: 0.35 + 0.05 * (seed % 6) as f64,
+            weight: (0.2, 2.0),
+        };
+        let raw = Net::random(&mut rng, &d, periodic, 1.0);
+        let dir = temp(&format!("silent-{seed}"));
+        let net = load_network(&raw.write(&dir, "silent")).unwrap();
+        let cum = CumulativeIntegrals::new(&net.signals);
+        let tree: Vec<usize> = (0..raw.n - 1).collect();
+        if net.graph.check_spanning_tree(&tree).is_err() {
+            continue;
+        }
+        let coords = pecert::model::TreeCoords::new(&net.graph, &tree);
+        let window = 0.3 + 0.15 * (seed % 5) as f64;
+        let pb = WindowProblem {
+            cum: &cum,
+            coords: &coords,
+            window: point(window),
+        };
+        // The definition, on the test's numbers (times are far from coincidences here).
+        let n = raw.times.len();
+        let (t0, period) = (raw.times[0], raw.end - raw.times[0]);
+        let seg = |k: i64| -> (f64, f64, usize) {
+            let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
+            let next = if r + 1 < n { raw.times[r + 1] } else { raw.end };
+            let shift = q as f64 * period;
+            (raw.times[r] + shift, next + shift, r)
+        };
+        let silent_at = |lo: f64, hi: f64| -> Option<Vec<bool>> {
+            if !periodic && (lo < t0 || hi > raw.end) {
+                return None;
+            }
+            let mut active = vec![false; raw.edges.len()];
+            let k0 = if periodic { -(n as i64) * 3 } else { 0 };
+            for k in k0..(n as i64) * 4 {
+                let (a, b, r) = seg(k);
+                if !periodic && k >= n as i64 {
+                    break;
+                }
+                if a < hi && b > lo {
+                    for e in 0..raw.edges.len() {
+                        active[e] |= raw.w[r][e] > 0.0;
+                    }
+                }
+            }
+            let mut parent: Vec<usize> = (0..raw.n).collect();
+            fn root(p: &mut Vec<usize>, x: usize) -> usize {
+                let mut x = x;
+                while p[x] != x {
+                    x = p[x];
+                }
+                x
+            }
+            for (e, &(u, v)) in raw.edges.iter().enumerate() {
+                if active[e] {
+                    let (ru, rv) = (root(&mut parent, u), root(&mut parent, v));
+                    parent[ru] = rv;
+                }
+            }
+            let r0 = root(&mut parent, 0);
+            let connected = (0..raw.n).all(|x| root(&mut parent, x) == r0);
+            (!connected).then_some(active)
+        };
+        let mut want = None;
+        'scan: for i in 0..n {
+            for at_start in [true, false] {
+                let t = raw.times[i];
+                let (lo, hi) = if at_start {
+                    (t, t + window)
+                } else {
+                    (t - window, t)
+                };
+                if !at_start && !periodic && i == 0 {
+                    continue;
+                }
+                if let Some(active) = silent_at(lo, hi) {
+                    want = Some((i, at_start, active));
+                    break 'scan;
+                }
+            }
+        }
+        let got = silent_window(&pb);
+        match (&want, &got) {
+            (None, None) => {}
+            (Some((i, at_start, active)), Some(w)) => {
+                found += 1;
+                assert_eq!((w.sample, w.at_start), (*i, *at_start), "seed {seed}");
+                let rows: Vec<usize> = (0..tree.len()).filter(|&r| !active[tree[r]]).collect();
+                assert_eq!(w.silent_rows, rows, "seed {seed}");
+            }
+            _ => panic!("seed {seed}: definition {want:?}, search {got:?}"),
+        }
+    }
+    // Both outcomes occur (at sample indices from 0 to about 50 with these seeds).
+    assert!(
+        (8..=32).contains(&found),
+        "{found} of 40 networks had a silent window"
+    );
+}

@@ -19,12 +19,12 @@ use pecert_core::model::{self, InputError, InputPolicy, Network, TreeCoords, Wor
 use pecert_core::rigor::band::{centred_window_transition, has_band, CentredTransition};
 use pecert_core::rigor::chain::verify_chain_with;
 use pecert_core::rigor::eigen::{
-    float_eigen, prove_lambda_max_below, prove_lambda_min_above, rayleigh,
+    extreme_vector, prove_lambda_max_below, prove_lambda_min_above, rayleigh, VectorSolver,
 };
 use pecert_core::rigor::envelope::{verify_point, verify_rate, MAX_FROM, MAX_POINTS};
 use pecert_core::rigor::matrix::IMatrix;
 use pecert_core::rigor::pe::{
-    integer_matrix, mu1_upper_at, mu2_lower_at, prove_mu1_at_least, prove_mu2_at_most,
+    integer_matrix, mu1_upper_at_with, mu2_lower_at_with, prove_mu1_at_least, prove_mu2_at_most,
     silent_window, PeRefusal, WindowProblem,
 };
 use pecert_core::rigor::rates::{
@@ -1244,11 +1244,15 @@ fn asymmetric_metric(rows: &[Vec<f64>]) -> Option<String> {
 
 /// Proves the four `λ(Λ)` claims for the tree; claim names start with `prefix`.
 fn prove_lambda(c: &mut Claims, prefix: &str, coords: &TreeCoords, l: &LambdaClaims) -> bool {
-    let p = coords.p();
     let le = integer_matrix(&coords.le);
-    let (_, vecs) = float_eigen(&le);
-    let v_min: Vec<f64> = vecs.column(0).iter().copied().collect();
-    let v_max: Vec<f64> = vecs.column(p - 1).iter().copied().collect();
+    let side = |largest: bool, v: VectorSolver| {
+        let x = extreme_vector(&le, largest, v).map(|v| rayleigh(&le, &v));
+        if largest {
+            lower_refusal(x.map_or(0.0, |x| x.inf()), l.max.lower)
+        } else {
+            upper_refusal(x.map_or(f64::INFINITY, |x| x.sup()), l.min.upper)
+        }
+    };
     let mut ok = c.push(
         format!("{prefix}lambda.min ≥ {}", l.min.lower),
         (!prove_lambda_min_above(&le, l.min.lower))
@@ -1256,7 +1260,7 @@ fn prove_lambda(c: &mut Claims, prefix: &str, coords: &TreeCoords, l: &LambdaCla
     );
     ok &= c.push(
         format!("{prefix}lambda.min ≤ {}", l.min.upper),
-        upper_refusal(rayleigh(&le, &v_min).sup(), l.min.upper),
+        rayleigh_refusal(|v| side(false, v)),
     );
     ok &= c.push(
         format!("{prefix}lambda.max ≤ {}", l.max.upper),
@@ -1265,7 +1269,7 @@ fn prove_lambda(c: &mut Claims, prefix: &str, coords: &TreeCoords, l: &LambdaCla
     );
     ok &= c.push(
         format!("{prefix}lambda.max ≥ {}", l.max.lower),
-        lower_refusal(rayleigh(&le, &v_max).inf(), l.max.lower),
+        rayleigh_refusal(|v| side(true, v)),
     );
     ok
 }
@@ -1296,7 +1300,9 @@ fn prove_pe(c: &mut Claims, prefix: &str, pb: &WindowProblem<'_>, pe: &PeClaims)
         ),
         {
             let rayleigh = if pb.start_in_domain(pe.mu1.start) {
-                upper_refusal(mu1_upper_at(pb, pe.mu1.start), pe.mu1.upper)
+                rayleigh_refusal(|v| {
+                    upper_refusal(mu1_upper_at_with(pb, pe.mu1.start, v), pe.mu1.upper)
+                })
             } else {
                 not_a_start()
             };
@@ -1317,12 +1323,21 @@ fn prove_pe(c: &mut Claims, prefix: &str, pb: &WindowProblem<'_>, pe: &PeClaims)
             pe.mu2.lower, pe.mu2.start
         ),
         if pb.start_in_domain(pe.mu2.start) {
-            lower_refusal(mu2_lower_at(pb, pe.mu2.start), pe.mu2.lower)
+            rayleigh_refusal(|v| {
+                lower_refusal(mu2_lower_at_with(pb, pe.mu2.start, v), pe.mu2.lower)
+            })
         } else {
             not_a_start()
         },
     );
     ok
+}
+
+/// A Rayleigh side proved with the vector of `certify`'s solver or, failing that, with the
+/// Jacobi vector that older certificates were made with (any vector gives a valid bound); the
+/// first refusal when neither proves it.
+fn rayleigh_refusal(side: impl Fn(VectorSolver) -> Option<String>) -> Option<String> {
+    side(VectorSolver::Tridiagonal).and_then(|first| side(VectorSolver::Jacobi).map(|_| first))
 }
 
 /// The paper's rate and constant from proved `λ` and `μ` enclosures.

@@ -8,10 +8,12 @@
 //! The crate's float eigen-solver lives here too — the only one pecert uses (the tests keep
 //! nalgebra's as an independent reference). One Householder tridiagonalisation serves the
 //! values ([`sym_eigenvalues_rows`]: implicit QL; [`float_extremes`]: Sturm bisection for
-//! the two extremes only); where vectors are needed (Rayleigh test vectors, the μ₁ program's
-//! directions) cyclic Jacobi gives them ([`sym_eigen`]), because the checker re-derives the
-//! Rayleigh sides of certificates from those vectors and they must not change between
-//! versions. All of it only proposes.
+//! the two extremes only; [`extreme_eigenpair`]: the same with inverse iteration for the
+//! extreme vector, the Rayleigh test vectors of the PE and `λ(L_e)` claims). Where all vectors
+//! are needed (the μ₁ program's directions, the simulation) cyclic Jacobi gives them
+//! ([`sym_eigen`]); the checker also tries the Jacobi extreme vector, with which certificates
+//! written before December 2026 made their Rayleigh sides ([`VectorSolver`]). All of it only
+//! proposes.
 
 use inari::Interval;
 use nalgebra::DMatrix;
@@ -64,9 +66,9 @@ const EIGEN_MAX_ITER_PER_ROW: usize = 1_000;
 /// reliable on repeated and clustered eigenvalues, where nalgebra 0.33's `SymmetricEigen` was
 /// seen to pair an eigenvalue with the wrong vector (a loose, though still valid, Rayleigh
 /// bound), and accurate to a few ulps of `‖S‖`. The checker re-derives the Rayleigh sides of
-/// certificates from these vectors, so they must not change from one version to the next
-/// (a different solver moves the Rayleigh quotients by an ulp and refuses certificates
-/// written before). Values alone: [`sym_eigenvalues`].
+/// older certificates from these vectors, so they must not change from one version to the
+/// next (a different solver moves a Rayleigh quotient by an ulp, which would refuse them).
+/// Values alone: [`sym_eigenvalues`]; one extreme pair: [`extreme_eigenpair`].
 pub fn sym_eigen(sym: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
     let (vals, vecs) = jacobi_eigen(sym);
     let mut idx: Vec<usize> = (0..vals.len()).collect();
@@ -166,6 +168,23 @@ pub fn sym_eigenvalues_rows(m: &[f64], n: usize) -> Vec<f64> {
 /// `H = I − βvvᵀ` and updates the trailing block by `A ← A − vwᵀ − wvᵀ`,
 /// `w = βAv − (β²vᵀAv/2)v`.
 fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64]) {
+    tridiagonalize_keeping(a, n, d, e, None);
+}
+
+/// [`tridiagonalize`], optionally keeping the reflectors: with `Some((vs, betas))` (`n²` and
+/// `n` floats), step `k`'s `H_k = I − β_k v vᵀ` has `β_k = betas[k]` (0 for `H_k = I`) and
+/// `v = vs[k·n + k + 1 .. (k + 1)·n]` (zero above), so that `T = Qᵀ a Q` with
+/// `Q = H_0 H_1 ⋯ H_{n−2}` ([`back_transform`]).
+fn tridiagonalize_keeping(
+    a: &mut [f64],
+    n: usize,
+    d: &mut [f64],
+    e: &mut [f64],
+    mut keep: Option<(&mut [f64], &mut [f64])>,
+) {
+    if let Some((_, betas)) = keep.as_mut() {
+        betas.iter_mut().for_each(|b| *b = 0.0);
+    }
     let mut v = vec![0.0; n];
     let mut w = vec![0.0; n];
     for k in 0..n.saturating_sub(1) {
@@ -190,6 +209,10 @@ fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64]) {
             continue;
         }
         let beta = 2.0 / vv;
+        if let Some((vs, betas)) = keep.as_mut() {
+            betas[k] = beta;
+            vs[k * n + k + 1..(k + 1) * n].copy_from_slice(&v[k + 1..n]);
+        }
         // w = βAv over the trailing block (kept symmetric in full: contiguous rows).
         let vt = &v[k + 1..n];
         for i in k + 1..n {
@@ -378,6 +401,170 @@ pub fn sturm_extreme(d: &[f64], e: &[f64], largest: bool) -> f64 {
     0.5 * (lo + hi) * scale
 }
 
+/// `y ← Q y` for the reflectors kept by [`tridiagonalize_keeping`]: `H_0(H_1(⋯ H_{n−2} y))`,
+/// which maps an eigenvector of `T` to one of `a`.
+fn back_transform(vs: &[f64], betas: &[f64], n: usize, y: &mut [f64]) {
+    for k in (0..n.saturating_sub(1)).rev() {
+        let beta = betas[k];
+        if beta == 0.0 {
+            continue;
+        }
+        let v = &vs[k * n + k + 1..(k + 1) * n];
+        let t = &mut y[k + 1..n];
+        let vy: f64 = v.iter().zip(t.iter()).map(|(a, b)| a * b).sum();
+        let f = beta * vy;
+        for (yi, vi) in t.iter_mut().zip(v) {
+            *yi -= f * vi;
+        }
+    }
+}
+
+/// Inverse iteration for the extreme eigenvector of the symmetric tridiagonal `(d, e)` whose
+/// eigenvalue estimate is `lam`: with `S = T − σI`, `σ = lam − δ` (or `S = σI − T`,
+/// `σ = lam + δ`, for the largest), `S` is positive definite once `δ` exceeds the estimate's
+/// error, so its `LDLᵀ` factorisation needs no pivoting and is stable; `δ` starts at a few
+/// ulps of `‖T‖` and grows sixteenfold while a pivot is not positive. Three solves from a
+/// fixed start, each normalised. `None` if no shift up to `‖T‖` factors.
+fn inverse_iteration(d: &[f64], e: &[f64], lam: f64, largest: bool) -> Option<Vec<f64>> {
+    let n = d.len();
+    let norm = (0..n)
+        .map(|i| d[i].abs() + e[i].abs() + if i > 0 { e[i - 1].abs() } else { 0.0 })
+        .fold(0.0f64, f64::max);
+    if n == 0 || !(norm.is_finite() && lam.is_finite()) {
+        return None;
+    }
+    // A fixed start with no special direction (components 1 … 2, none zero).
+    let mut y: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i * 7919) % 61) as f64 / 61.0)
+        .collect();
+    if norm == 0.0 {
+        return Some(y); // T = 0: every vector is an eigenvector
+    }
+    // Scaled by a power of two (exact) to ‖T‖ ≈ 1: the solves neither overflow nor underflow.
+    let scale = 2f64.powi(norm.log2().floor() as i32);
+    let (d, e, lam): (Vec<f64>, Vec<f64>, f64) = (
+        d.iter().map(|x| x / scale).collect(),
+        e.iter().map(|x| x / scale).collect(),
+        lam / scale,
+    );
+    let norm = norm / scale;
+    let sign = if largest { -1.0 } else { 1.0 };
+    let mut delta = 4.0 * f64::EPSILON * norm;
+    let mut piv = vec![0.0; n];
+    let mut mult = vec![0.0; n];
+    let factored = loop {
+        if delta > 2.0 * norm {
+            break false;
+        }
+        let sigma = lam - sign * delta;
+        let mut ok = true;
+        for i in 0..n {
+            let s = sign * (d[i] - sigma);
+            let q = if i == 0 {
+                s
+            } else {
+                mult[i] = sign * e[i - 1] / piv[i - 1];
+                s - mult[i] * sign * e[i - 1]
+            };
+            if !(q > 0.0 && q.is_finite()) {
+                ok = false;
+                break;
+            }
+            piv[i] = q;
+        }
+        if ok {
+            break true;
+        }
+        delta *= 16.0;
+    };
+    if !factored {
+        return None;
+    }
+    for _ in 0..3 {
+        for i in 1..n {
+            y[i] -= mult[i] * y[i - 1];
+        }
+        for i in 0..n {
+            y[i] /= piv[i];
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            y[i] -= mult[i + 1] * y[i + 1];
+        }
+        let big = y.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        if !(big > 0.0 && big.is_finite()) {
+            return None;
+        }
+        y.iter_mut().for_each(|x| *x /= big);
+    }
+    Some(y)
+}
+
+/// The smallest (or, with `largest`, the largest) eigenvalue of the symmetric row-major
+/// `p × p` float matrix `m` *with* a unit eigenvector estimate (a proposal, not a bound):
+/// Householder tridiagonal form, Sturm bisection for the value ([`sturm_extreme`]), inverse
+/// iteration on the tridiagonal matrix ([`inverse_iteration`]) and the reflectors applied
+/// back — `O(p³)` once, against cyclic Jacobi's several sweeps of rotations. The vector
+/// serves Rayleigh quotients, whose error is quadratic in the vector's: any unit vector
+/// gives a valid bound, a good one a tight bound. `None` when the input is not finite.
+pub fn extreme_eigenpair(m: &[f64], p: usize, largest: bool) -> Option<(f64, Vec<f64>)> {
+    let m = &m[..p * p];
+    if p == 0 || m.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let mut a = m.to_vec();
+    let (mut d, mut e) = (vec![0.0; p], vec![0.0; p]);
+    let (mut vs, mut betas) = (vec![0.0; p * p], vec![0.0; p]);
+    tridiagonalize_keeping(&mut a, p, &mut d, &mut e, Some((&mut vs, &mut betas)));
+    let lam = sturm_extreme(&d, &e, largest);
+    let mut y = inverse_iteration(&d, &e, lam, largest)?;
+    back_transform(&vs, &betas, p, &mut y);
+    let norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return None;
+    }
+    y.iter_mut().for_each(|x| *x /= norm);
+    Some((lam, y))
+}
+
+/// The symmetrised midpoint `(M + Mᵀ)/2` of a square interval matrix, row-major (floats).
+fn sym_mid_rows(a_mat: &IMatrix) -> Vec<f64> {
+    let mid = a_mat.mid();
+    let p = mid.nrows();
+    (0..p * p)
+        .map(|k| 0.5 * (mid[(k / p, k % p)] + mid[(k % p, k / p)]))
+        .collect()
+}
+
+/// Which float eigenvector a Rayleigh bound is made from. [`VectorSolver::Tridiagonal`]
+/// ([`extreme_eigenpair`]) is what `certify` uses; [`VectorSolver::Jacobi`] ([`sym_eigen`])
+/// is what certificates written before December 2026 were made with; the checker tries it
+/// second, so that their Rayleigh sides still re-prove (any vector gives a valid bound).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VectorSolver {
+    Tridiagonal,
+    Jacobi,
+}
+
+/// Float eigenvector of the (symmetrised) midpoint of `a_mat` for `λ_min` (or `λ_max`), by
+/// `solver`: a proposal for [`rayleigh`]. `None` when the enclosure is unbounded or the
+/// solver gives non-finite numbers.
+pub fn extreme_vector(a_mat: &IMatrix, largest: bool, solver: VectorSolver) -> Option<Vec<f64>> {
+    if !a_mat.max_width().is_finite() {
+        return None;
+    }
+    let v = match solver {
+        VectorSolver::Tridiagonal => {
+            extreme_eigenpair(&sym_mid_rows(a_mat), a_mat.rows(), largest)?.1
+        }
+        VectorSolver::Jacobi => {
+            let (_, vecs) = float_eigen(a_mat);
+            let col = if largest { vecs.ncols() - 1 } else { 0 };
+            vecs.column(col).iter().copied().collect()
+        }
+    };
+    v.iter().all(|x| x.is_finite()).then_some(v)
+}
+
 /// The largest `a` among a few shifts below the float estimate `est` for which `λ_min > a` is
 /// proved; the shifts back off geometrically from the matrix's own uncertainty and rounding
 /// scale. `None` if even the most cautious shift fails (e.g. a singular member).
@@ -418,13 +605,28 @@ pub fn lambda_max_upper(a_mat: &IMatrix, est: f64) -> Option<f64> {
     None
 }
 
+/// [`extreme_eigenpair`] of the symmetrised midpoint, or (NaN, the first unit vector) when
+/// it gives none: any nonzero vector still gives a valid Rayleigh side.
+fn extreme_pair_or_unit(a_mat: &IMatrix, largest: bool) -> (f64, Vec<f64>) {
+    let p = a_mat.rows();
+    extreme_eigenpair(&sym_mid_rows(a_mat), p, largest).unwrap_or_else(|| {
+        let mut v = vec![0.0; p];
+        if p > 0 {
+            v[0] = 1.0;
+        }
+        (f64::NAN, v)
+    })
+}
+
 /// Encloses `λ_min(A)` over the set (enclosed). The lower end is `−∞`-free only when proved;
 /// if no shift can be proved the lower end is the Gershgorin bound.
 pub fn lambda_min(a_mat: &IMatrix) -> EigenBound {
-    let (vals, vecs) = float_eigen(a_mat);
-    let v: Vec<f64> = vecs.column(0).iter().copied().collect();
-    let upper = rayleigh(a_mat, &v).sup();
-    let lower = lambda_min_lower(a_mat, vals[0]).unwrap_or(-a_mat.norm_inf_upper());
+    let (est, v) = extreme_pair_or_unit(a_mat, false);
+    let r = rayleigh(a_mat, &v);
+    let upper = r.sup();
+    // The Rayleigh quotient of a good vector is a sharper estimate than the bisection's.
+    let est = if est.is_finite() { r.mid() } else { est };
+    let lower = lambda_min_lower(a_mat, est).unwrap_or(-a_mat.norm_inf_upper());
     EigenBound {
         enclosure: iv(lower.min(upper), upper),
         vector: v,
@@ -433,11 +635,11 @@ pub fn lambda_min(a_mat: &IMatrix) -> EigenBound {
 
 /// Encloses `λ_max(A)` over the set (enclosed).
 pub fn lambda_max(a_mat: &IMatrix) -> EigenBound {
-    let (vals, vecs) = float_eigen(a_mat);
-    let last = vals.len() - 1;
-    let v: Vec<f64> = vecs.column(last).iter().copied().collect();
-    let lower = rayleigh(a_mat, &v).inf();
-    let upper = lambda_max_upper(a_mat, vals[last]).unwrap_or(a_mat.norm_inf_upper());
+    let (est, v) = extreme_pair_or_unit(a_mat, true);
+    let r = rayleigh(a_mat, &v);
+    let lower = r.inf();
+    let est = if est.is_finite() { r.mid() } else { est };
+    let upper = lambda_max_upper(a_mat, est).unwrap_or(a_mat.norm_inf_upper());
     EigenBound {
         enclosure: iv(lower, upper.max(lower)),
         vector: v,
@@ -482,33 +684,49 @@ mod tests {
         );
     }
 
-    /// The values-only QL solver against Jacobi (an independent algorithm) on random,
-    /// clustered, diagonal, rank-one and graded matrices of sizes 0 … 40.
-    #[test]
-    fn tridiagonal_ql_matches_jacobi() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
+    /// A seeded xorshift generator of floats in `[−0.5, 0.5)`.
+    fn xorshift(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        }
+    }
+
+    /// A symmetric row-major `n × n` test matrix of kind 0 … 6: random, clustered, diagonal
+    /// with repeated values, all ones (rank one), graded, identity plus all ones, a cycle's
+    /// Laplacian (repeated pairs of eigenvalues).
+    fn test_matrix(n: usize, kind: usize, rnd: &mut impl FnMut() -> f64) -> Vec<f64> {
+        let mut m = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let x = match kind {
+                    0 => rnd(),
+                    1 => f64::from(i == j) * (1.0 + 1e-9 * rnd()) + 1e-12 * rnd(),
+                    2 => f64::from(i == j) * (i % 3) as f64,
+                    3 => 1.0,
+                    4 => rnd() * 10f64.powi(-(i.min(j) as i32)),
+                    5 => 1.0 + f64::from(i == j),
+                    _ if i == j => 2.0,
+                    _ if i - j == 1 || (i == n - 1 && j == 0 && n > 2) => -1.0,
+                    _ => 0.0,
+                };
+                m[i * n + j] = x;
+                m[j * n + i] = x;
+            }
+        }
+        m
+    }
+
+    /// The values-only QL solver against Jacobi (an independent algorithm) on random,
+    /// clustered, diagonal, rank-one and graded matrices of sizes 0 … 40.
+    #[test]
+    fn tridiagonal_ql_matches_jacobi() {
+        let mut rnd = xorshift(0x9e37_79b9_7f4a_7c15);
         for n in (0..=12).chain([20, 29, 40]) {
             for kind in 0..5 {
-                let mut m = vec![0.0; n * n];
-                for i in 0..n {
-                    for j in 0..=i {
-                        let x = match kind {
-                            0 => rnd(),
-                            1 => f64::from(i == j) * (1.0 + 1e-9 * rnd()) + 1e-12 * rnd(),
-                            2 => f64::from(i == j) * (i % 3) as f64,
-                            3 => 1.0,
-                            _ => rnd() * 10f64.powi(-(i.min(j) as i32)),
-                        };
-                        m[i * n + j] = x;
-                        m[j * n + i] = x;
-                    }
-                }
+                let m = test_matrix(n, kind, &mut rnd);
                 let ql = sym_eigenvalues_rows(&m, n);
                 let (jac, _) = sym_eigen(DMatrix::from_row_slice(n, n, &m));
                 let norm = m.iter().map(|x| x.abs()).sum::<f64>().max(1e-300);
@@ -554,6 +772,53 @@ mod tests {
             }
         }
         assert_eq!(sym_eigenvalues_rows(&[0.0; 9], 3), vec![0.0; 3]);
+    }
+
+    /// The extreme pairs by tridiagonal inverse iteration against Jacobi (an independent
+    /// algorithm) on random, clustered, repeated, rank-one, graded and Laplacian matrices:
+    /// the value agrees to a few ulps of the norm, the vector has a small residual, and its
+    /// Rayleigh quotient is as tight as the Jacobi vector's.
+    #[test]
+    fn extreme_pairs_match_jacobi() {
+        let mut rnd = xorshift(0x2545_f491_4f6c_dd1d);
+        for n in (1..=12).chain([20, 29, 60]) {
+            for kind in 0..7 {
+                let m = test_matrix(n, kind, &mut rnd);
+                let dm = DMatrix::from_row_slice(n, n, &m);
+                let (jac, jvecs) = sym_eigen(dm.clone());
+                let norm = m.iter().map(|x| x.abs()).sum::<f64>().max(1e-300);
+                let a = IMatrix::from_f64(&dm);
+                for largest in [false, true] {
+                    let (lam, v) = extreme_eigenpair(&m, n, largest).expect("finite input");
+                    let want = if largest { jac[n - 1] } else { jac[0] };
+                    assert!(
+                        (lam - want).abs() <= 1e-13 * norm,
+                        "n {n} kind {kind} largest {largest}: {lam} against {want}"
+                    );
+                    let dv = nalgebra::DVector::from_column_slice(&v);
+                    assert!((dv.norm() - 1.0).abs() < 1e-12);
+                    let r = (&dm * &dv - &dv * lam).norm();
+                    assert!(r <= 1e-10 * norm, "n {n} kind {kind}: residual {r}");
+                    let jv: Vec<f64> = jvecs
+                        .column(if largest { n - 1 } else { 0 })
+                        .iter()
+                        .copied()
+                        .collect();
+                    let (ours, theirs) = (rayleigh(&a, &v), rayleigh(&a, &jv));
+                    if largest {
+                        assert!(ours.inf() >= theirs.inf() - 1e-13 * norm);
+                    } else {
+                        assert!(ours.sup() <= theirs.sup() + 1e-13 * norm);
+                    }
+                }
+            }
+        }
+        assert!(extreme_eigenpair(&[f64::NAN], 1, false).is_none());
+        assert!(extreme_eigenpair(&[], 0, true).is_none());
+        assert_eq!(
+            extreme_eigenpair(&[0.0; 4], 2, false).map(|x| x.0),
+            Some(0.0)
+        );
     }
 
     #[test]

@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 use rayon::prelude::*;
 
 use super::cholesky::{prove_pd_shifted, prove_positive_definite, PdFailure};
-use super::eigen::{float_eigen, rayleigh};
+use super::eigen::{extreme_vector, rayleigh, VectorSolver};
 use super::matrix::IMatrix;
 use super::scalar::point;
 use super::window::CumulativeIntegrals;
@@ -594,32 +594,31 @@ impl<'a> PeCover<'a> {
 }
 
 /// Upper bound on `μ₁ ≤ λ_min(M(s)) ≤ λ_min(M_hi(s))` at the window start `s` (a float in the
-/// domain): the Rayleigh quotient of the float eigenvector (enclosed).
+/// domain): the Rayleigh quotient of the float eigenvector (enclosed), made by `certify`'s
+/// solver ([`VectorSolver::Tridiagonal`]).
 pub fn mu1_upper_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
+    mu1_upper_at_with(pb, s, VectorSolver::Tridiagonal)
+}
+
+/// [`mu1_upper_at`] with the eigenvector from `solver` (the checker tries each).
+pub fn mu1_upper_at_with(pb: &WindowProblem<'_>, s: f64, solver: VectorSolver) -> f64 {
     let m = pb.gramian_ends(point(s)).1;
-    match extreme_vector(&m, false) {
+    match extreme_vector(&m, false, solver) {
         Some(v) => rayleigh(&m, &v).sup(),
         None => f64::INFINITY,
     }
 }
 
-/// Float eigenvector of the midpoint for `λ_min` (or `λ_max`); `None` when the enclosure is
-/// unbounded or the float solver gives non-finite numbers (then no Rayleigh bound is made).
-fn extreme_vector(m: &IMatrix, largest: bool) -> Option<Vec<f64>> {
-    if !m.max_width().is_finite() {
-        return None;
-    }
-    let (_, vecs) = float_eigen(m);
-    let col = if largest { vecs.ncols() - 1 } else { 0 };
-    let v: Vec<f64> = vecs.column(col).iter().copied().collect();
-    v.iter().all(|x| x.is_finite()).then_some(v)
+/// Lower bound on `μ₂ ≥ λ_max(M(s)) ≥ λ_max(M_lo(s))` at the window start `s` (enclosed,
+/// Rayleigh; [`VectorSolver::Tridiagonal`]).
+pub fn mu2_lower_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
+    mu2_lower_at_with(pb, s, VectorSolver::Tridiagonal)
 }
 
-/// Lower bound on `μ₂ ≥ λ_max(M(s)) ≥ λ_max(M_lo(s))` at the window start `s` (enclosed,
-/// Rayleigh).
-pub fn mu2_lower_at(pb: &WindowProblem<'_>, s: f64) -> f64 {
+/// [`mu2_lower_at`] with the eigenvector from `solver`.
+pub fn mu2_lower_at_with(pb: &WindowProblem<'_>, s: f64, solver: VectorSolver) -> f64 {
     let m = pb.gramian_ends(point(s)).0;
-    match extreme_vector(&m, true) {
+    match extreme_vector(&m, true, solver) {
         Some(v) => rayleigh(&m, &v).inf().max(0.0),
         None => 0.0,
     }
@@ -646,34 +645,16 @@ pub struct SilentWindow {
 pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
     let cum = pb.cum;
     let n = cum.segments();
-    let m = cum.edges;
-    // prefix[e][j]: number of segments < j in which edge e may be nonzero (u32: half the
-    // memory of usize, m·(N+1) counts; a weight table of 2³² rows would not fit in memory).
-    let mut prefix = vec![vec![0u32; n + 1]; m];
-    for (e, pre) in prefix.iter_mut().enumerate() {
-        for j in 0..n {
-            pre[j + 1] = pre[j] + (cum.weights.hi(j, e) > 0.0) as u32;
-        }
-    }
     let tau = cum.period;
-    // Active flags over the (unwrapped) segment range [a, b), a ≤ b, indices modulo N.
-    let active = |a: i64, b: i64| -> Vec<bool> {
-        (0..m)
-            .map(|e| {
-                let count = |k: i64| -> i64 {
-                    let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
-                    q * prefix[e][n] as i64 + prefix[e][r] as i64
-                };
-                count(b) - count(a) > 0
-            })
-            .collect()
-    };
-    // Time of sample index k (unwrapped), as an enclosure.
+    // Time of sample index k (unwrapped when periodic; 0 ≤ k ≤ N on a finite horizon), as an
+    // enclosure.
     let time = |k: i64| -> Interval {
-        let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
         match tau {
-            Some(t) => cum.times[r] + point(q as f64) * t,
-            None => cum.times[r],
+            Some(t) => {
+                let (q, r) = (k.div_euclid(n as i64), k.rem_euclid(n as i64) as usize);
+                cum.times[r] + point(q as f64) * t
+            }
+            None => cum.times[k.clamp(0, n as i64) as usize],
         }
     };
     let periodic = tau.is_some();
@@ -682,57 +663,165 @@ pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
     } else {
         1
     };
-    for i in 0..n {
-        for at_start in [true, false] {
-            let (a, b) = if at_start {
-                // Segments j ≥ i with t_j < t_i + T (possibly).
-                let end = cum.times[i] + pb.window;
-                if !periodic && end.sup() > cum.times[n].inf() {
-                    continue;
-                }
-                // First k > i with t_k ≥ t_i + T surely not below: binary search (monotone).
-                let b = first_true(i as i64 + 1, i as i64 + max_wraps * n as i64, |k| {
-                    time(k).inf() >= end.sup()
-                });
-                (i as i64, b)
+    // The segment range [a, b) (unwrapped, indices modulo N) that may overlap the window
+    // anchored at sample i, or None when that window leaves a finite horizon.
+    let range = |i: usize, at_start: bool| -> Option<(i64, i64)> {
+        if at_start {
+            // Segments j ≥ i with t_j < t_i + T (possibly).
+            let end = cum.times[i] + pb.window;
+            if !periodic && end.sup() > cum.times[n].inf() {
+                return None;
+            }
+            // First k > i with t_k ≥ t_i + T surely not below: binary search (monotone). On a
+            // finite horizon k ≤ N (t_N is not below the end, checked above): the search
+            // must not reach indices past N, whose times would wrap.
+            let hi = if periodic {
+                i as i64 + max_wraps * n as i64
             } else {
-                // Segments j < i with t_{j+1} > t_i − T (possibly).
-                let start = cum.times[i] - pb.window;
-                if !periodic && (i == 0 || start.inf() < cum.times[0].sup()) {
-                    continue;
-                }
-                // Smallest a < i such that segments a … i−1 may overlap: t_{a+1} > t_i − T.
-                let a = first_true(i as i64 - max_wraps * n as i64, i as i64 - 1, |k| {
-                    time(k + 1).sup() > start.inf()
-                });
-                (a, i as i64)
+                n as i64
             };
-            let act = active(a, b);
-            if rank_deficient(pb.coords, &act) {
-                let silent_rows = (0..pb.coords.p())
-                    .filter(|&r| !act[pb.coords.tree[r]])
-                    .collect();
-                let mut start = if at_start {
-                    cum.nominal_times[i]
+            let b = first_true(i as i64 + 1, hi, |k| time(k).inf() >= end.sup());
+            Some((i as i64, b))
+        } else {
+            // Segments j < i with t_{j+1} > t_i − T (possibly).
+            let start = cum.times[i] - pb.window;
+            if !periodic && (i == 0 || start.inf() < cum.times[0].sup()) {
+                return None;
+            }
+            // Smallest a < i such that segments a … i−1 may overlap: t_{a+1} > t_i − T (on a
+            // finite horizon a ≥ 0, as t_0 is not above the start, checked above).
+            let lo = if periodic {
+                i as i64 - max_wraps * n as i64
+            } else {
+                0
+            };
+            let a = first_true(lo, i as i64 - 1, |k| time(k + 1).sup() > start.inf());
+            Some((a, i as i64))
+        }
+    };
+    // Both ends of either kind of range are non-decreasing in i, so each kind is one pass of
+    // a sliding window of per-edge counts; the first silent window of each pass, then the
+    // first in the order (i, at_start first).
+    let first = |at_start: bool| -> Option<(usize, Vec<bool>)> {
+        let mut counts = SlidingCounts::new(pb);
+        (0..n).find_map(|i| {
+            let (a, b) = range(i, at_start)?;
+            counts.slide_to(a, b);
+            counts.deficient().map(|act| (i, act))
+        })
+    };
+    let (i, at_start, act) = match (first(true), first(false)) {
+        (Some((i, act)), Some((j, _))) if i <= j => (i, true, act),
+        (_, Some((j, act))) => (j, false, act),
+        (Some((i, act)), None) => (i, true, act),
+        (None, None) => return None,
+    };
+    let silent_rows = (0..pb.coords.p())
+        .filter(|&r| !act[pb.coords.tree[r]])
+        .collect();
+    let mut start = if at_start {
+        cum.nominal_times[i]
+    } else {
+        (cum.times[i] - pb.window).mid()
+    };
+    if let Some(t) = tau {
+        // Report the start within the first period.
+        while start < cum.nominal_times[0] {
+            start += t.mid();
+        }
+    }
+    Some(SilentWindow {
+        sample: i,
+        at_start,
+        start,
+        silent_rows,
+    })
+}
+
+/// Per edge, the number of segments in an unwrapped range `[a, b)` (indices modulo `N`) in
+/// which the edge may be nonzero (upper weight `> 0`), kept as the range slides forward:
+/// each segment is added once and removed once per pass, row by row (`O(N·m)` per pass,
+/// `O(m)` memory). The tree edges with a zero count are counted too, so the common case —
+/// every tree edge active, hence full rank — is decided without looking at the edges.
+struct SlidingCounts<'a> {
+    pb: &'a WindowProblem<'a>,
+    counts: Vec<u64>,
+    in_tree: Vec<bool>,
+    /// Tree edges whose count is zero.
+    idle_tree: usize,
+    a: i64,
+    b: i64,
+}
+
+impl<'a> SlidingCounts<'a> {
+    fn new(pb: &'a WindowProblem<'a>) -> Self {
+        let m = pb.cum.edges;
+        let mut in_tree = vec![false; m];
+        for &e in &pb.coords.tree {
+            in_tree[e] = true;
+        }
+        let idle_tree = in_tree.iter().filter(|&&t| t).count();
+        SlidingCounts {
+            pb,
+            counts: vec![0; m],
+            in_tree,
+            idle_tree,
+            a: 0,
+            b: 0,
+        }
+    }
+
+    /// Adds (`add`) or removes segment `k` (unwrapped).
+    fn step(&mut self, k: i64, add: bool) {
+        let w = &self.pb.cum.weights;
+        let n = w.rows() as i64;
+        let r = k.rem_euclid(n) as usize;
+        for e in 0..self.counts.len() {
+            if w.hi(r, e) > 0.0 {
+                let c = &mut self.counts[e];
+                if add {
+                    *c += 1;
+                    if *c == 1 && self.in_tree[e] {
+                        self.idle_tree -= 1;
+                    }
                 } else {
-                    (cum.times[i] - pb.window).mid()
-                };
-                if let Some(t) = tau {
-                    // Report the start within the first period.
-                    while start < cum.nominal_times[0] {
-                        start += t.mid();
+                    *c -= 1;
+                    if *c == 0 && self.in_tree[e] {
+                        self.idle_tree += 1;
                     }
                 }
-                return Some(SilentWindow {
-                    sample: i,
-                    at_start,
-                    start,
-                    silent_rows,
-                });
             }
         }
     }
-    None
+
+    /// Moves the range to `[a, b)` (`a ≤ b`): by sliding when both ends are at or after the
+    /// current ones, else (never for the passes of [`silent_window`], whose ends are
+    /// monotone) by starting again from the empty range.
+    fn slide_to(&mut self, a: i64, b: i64) {
+        if self.a == self.b || a < self.a || b < self.b {
+            self.counts.iter_mut().for_each(|c| *c = 0);
+            self.idle_tree = self.in_tree.iter().filter(|&&t| t).count();
+            (self.a, self.b) = (a, a);
+        }
+        // Add before removing, so that no count goes below zero.
+        while self.b < b {
+            self.step(self.b, true);
+            self.b += 1;
+        }
+        while self.a < a {
+            self.step(self.a, false);
+            self.a += 1;
+        }
+    }
+
+    /// The active flags when the active edges do not span `ℝ^p`; `None` when they do.
+    fn deficient(&self) -> Option<Vec<bool>> {
+        if self.idle_tree == 0 {
+            return None; // every tree edge active: full rank (see `rank_deficient`)
+        }
+        let act: Vec<bool> = self.counts.iter().map(|&c| c > 0).collect();
+        rank_deficient(self.pb.coords, &act).then_some(act)
+    }
 }
 
 /// The first `k` in `[lo, hi]` with `pred(k)` for a monotone predicate (false … true);
