@@ -46,8 +46,20 @@ pub enum DecimalError {
 /// strings, and numerals whose magnitude overflows binary64.
 pub fn parse_decimal(text: &str) -> Result<Decimal, DecimalError> {
     let s = text.trim();
+    if is_plain_zero(s) {
+        // Unsigned zero numerals (`0`, `0.0`, `.0`, `00.`, …): exactly 0, the commonest cell
+        // of sparse signals, without the general path.
+        return Ok(Decimal::exact(0.0));
+    }
     let parts = split_numeral(s).ok_or(DecimalError::NotANumber)?;
-    let x: f64 = s.parse().map_err(|_| DecimalError::NotANumber)?;
+    let negative = s.starts_with('-');
+    let (x, order) = match parts.small_significand().and_then(|(m, e)| clinger(m, e)) {
+        Some((x, order)) => (if negative { -x } else { x }, Some(order)),
+        None => {
+            let x: f64 = s.parse().map_err(|_| DecimalError::NotANumber)?;
+            (x, None)
+        }
+    };
     if !x.is_finite() {
         return Err(DecimalError::NotFinite);
     }
@@ -59,17 +71,60 @@ pub fn parse_decimal(text: &str) -> Result<Decimal, DecimalError> {
             (next_down(x), x)
         }
     };
-    let (lo, hi) = match compare_exact(&parts, x) {
+    let (lo, hi) = match order.or_else(|| compare_exact(&parts, x)) {
         Some(Ordering::Equal) => return Ok(Decimal::exact(x)),
         // |v| > |x|: v is above x when positive, below when negative.
-        Some(Ordering::Greater) => above(!s.starts_with('-')),
-        Some(Ordering::Less) => above(s.starts_with('-')),
+        Some(Ordering::Greater) => above(!negative),
+        Some(Ordering::Less) => above(negative),
         None => (next_down(x), next_up(x)),
     };
     Ok(Decimal {
         nearest: x,
         enclosure: Interval::try_from((lo, hi)).map_err(|_| DecimalError::NotFinite)?,
     })
+}
+
+/// Exact powers of ten `10^k`, `k ≤ 22` (the largest binary64 powers of ten that are exact).
+const POW10_EXACT: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Clinger's fast path for `v = M · 10^{e10}` (`M ≥ 1` the significand): when `M < 2⁵³` and
+/// `|e10| ≤ 22`, `M` and `P = 10^{|e10|}` are binary64 numbers, so `x = fl(M·P)` or
+/// `fl(M/P)` is `v` correctly rounded — the float Rust's parser gives (W. D. Clinger, *How
+/// to read floating point numbers accurately*, PLDI 1990). Which side of `x` the decimal
+/// lies on, exactly, by one fused multiply–add: with `h = fl(xP)`, `l = xP − h` is a float
+/// and `fma(x, P, −h)` gives it exactly (no underflow: `xP ≈ M ≥ 1`), and `h − M` is exact by
+/// Sterbenz's lemma (`h` within a relative `2⁻⁵²` of `M`), so `sign((h − M) + l)` — the
+/// rounded sum of two floats keeps the sign of their exact sum, and is zero only when that
+/// is — is the sign of `xP − M`, and `v < x ⇔ xP > M`. For `e10 ≥ 0`, `v − x = MP − fl(MP)
+/// = fma(M, P, −x)` exactly. Returns `(x, v compared with x)`; `None` outside the domain.
+fn clinger(m: u64, e10: i64) -> Option<(f64, Ordering)> {
+    if m == 0 || m >= 1 << 53 || e10.unsigned_abs() > 22 {
+        return None;
+    }
+    let (mf, p) = (m as f64, POW10_EXACT[e10.unsigned_abs() as usize]);
+    if e10 >= 0 {
+        let x = mf * p;
+        let l = mf.mul_add(p, -x); // v − x, exactly
+        Some((x, l.partial_cmp(&0.0)?))
+    } else {
+        let x = mf / p;
+        let h = x * p;
+        let l = x.mul_add(p, -h);
+        let d = (h - mf) + l; // sign of xP − M
+        Some((x, 0.0f64.partial_cmp(&d)?))
+    }
+}
+
+/// Is `s` an unsigned numeral of zeros with at most one point (`0`, `0.0`, `.00`, `0.`),
+/// which [`parse_decimal`] accepts and whose value is exactly 0?
+fn is_plain_zero(s: &str) -> bool {
+    let b = s.as_bytes();
+    b.contains(&b'0')
+        && b.iter().all(|&c| c == b'0' || c == b'.')
+        && b.iter().filter(|&&c| c == b'.').count() <= 1
 }
 
 /// An exact decimal `±D · 10^E` with a small integer `D` (for exact differences of times).
@@ -397,6 +452,26 @@ mod tests {
         }
     }
 
+    /// The zero fast path takes exactly the unsigned all-zero numerals (exact +0), and the
+    /// general path keeps everything else, zeros included (`-0.0`, `0e5`) and refusals.
+    #[test]
+    fn zero_numerals() {
+        for s in ["0", "0.0", ".0", "00.", "000.000", " 0.0 "] {
+            assert!(is_plain_zero(s.trim()), "{s}");
+            let d = parse_decimal(s).unwrap();
+            assert_eq!(d, Decimal::exact(0.0), "{s}");
+            assert!(d.nearest.is_sign_positive(), "{s}");
+        }
+        for s in ["-0.0", "+0", "0e5", "0.01", "10", "0.0.0", ".", "", "0x0"] {
+            assert!(!is_plain_zero(s), "{s}");
+        }
+        assert!(parse_decimal("0e5").unwrap().enclosure.is_singleton());
+        assert!(parse_decimal("-0.0").unwrap().nearest.is_sign_negative());
+        for s in ["0.0.0", ".", "", "0x0"] {
+            assert!(parse_decimal(s).is_err(), "{s}");
+        }
+    }
+
     #[test]
     fn inexact_decimals_are_enclosed_by_neighbours() {
         let d = parse_decimal("0.1").unwrap();
@@ -580,6 +655,72 @@ mod tests {
             assert_eq!(fast, lhs.cmp(&rhs), "{sig}e{e10} against {x:e}");
         }
         assert!(decided > 10_000, "the fast path decided only {decided}");
+    }
+
+    /// Clinger's fast path (significands below 2⁵³, exponents within ±22: most CSV cells)
+    /// against Rust's parser for the float and the independent exact comparison of
+    /// [`assert_tight`] for the enclosure, on random numerals of that domain and on its
+    /// edges (2⁵³ − 1, 10^±22, exact binary fractions, integers).
+    #[test]
+    fn clinger_fast_path_is_exact() {
+        let mut next = xorshift(0x51_7cc1_b727_220a);
+        let mut fast = 0;
+        let mut numerals: Vec<String> = (0..20_000)
+            .map(|_| {
+                let len = 1 + next(16) as usize;
+                let digits: String = (0..len).map(|_| (b'0' + next(10) as u8) as char).collect();
+                let point = next(len as u64 + 1) as usize;
+                let exp = next(30) as i64 - 15;
+                let sign = if next(2) == 0 { "" } else { "-" };
+                format!("{sign}{}.{}e{exp}", &digits[..point], &digits[point..])
+                    .replace(".e", ".0e")
+            })
+            .map(|s| {
+                if s.starts_with('.') || s.starts_with("-.") {
+                    s.replacen('.', "0.", 1)
+                } else {
+                    s
+                }
+            })
+            .collect();
+        numerals.extend(
+            [
+                "9007199254740991",
+                "9007199254740991e-22",
+                "9007199254740991e22",
+                "9007199254740992",
+                "1e22",
+                "1e-22",
+                "1e23",
+                "0.5",
+                "0.125",
+                "0.1",
+                "0.3",
+                "3",
+                "4503599627370497.5",
+                "0.7577696378047726",
+                "1.9320526712371926",
+            ]
+            .map(String::from),
+        );
+        for s in &numerals {
+            let n = split_numeral(s).expect("a numeral");
+            if let Some((m, e)) = n.small_significand() {
+                if let Some((x, order)) = clinger(m, e) {
+                    fast += 1;
+                    let want: f64 = s.trim_start_matches('-').parse().unwrap();
+                    assert_eq!(x.to_bits(), want.to_bits(), "{s}");
+                    assert_eq!(Some(order), compare_exact(&n, x), "{s}");
+                }
+            }
+            assert_eq!(
+                parse_decimal(s).unwrap().nearest,
+                s.parse::<f64>().unwrap(),
+                "{s}"
+            );
+            assert_tight(s);
+        }
+        assert!(fast > 10_000, "the fast path took only {fast}");
     }
 
     #[test]

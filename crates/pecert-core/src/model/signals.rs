@@ -101,7 +101,7 @@ pub fn parse_samples(file: &Path, bytes: &[u8], edges: &[String]) -> Result<Samp
 /// refusing a row beyond the first `max_samples` (exit 2, naming its line and the limit
 /// `samples`) before it is stored. `size_hint` (the file's length, if known) only sizes the
 /// tables up front, so that large files do not regrow them.
-pub fn parse_samples_from<R: std::io::Read>(
+pub fn parse_samples_from<R: std::io::Read + Send>(
     file: &Path,
     source: R,
     edges: &[String],
@@ -139,20 +139,32 @@ pub fn parse_samples_from<R: std::io::Read>(
         at_end: false,
     };
     let mut batch: Vec<(csv::ByteRecord, usize)> = Vec::with_capacity(ROW_BATCH);
-    while !rows.at_end {
-        rows.fill(&mut reader, &mut batch, out.times.len())?;
-        if out.times.is_empty() && !batch.is_empty() {
-            // Room for the rows the file's size suggests at the first row's length (the
-            // tables still grow if the rows are shorter), so a large file is not regrown.
-            let rows = (size_hint / rows.first_row_bytes.unwrap_or(1)).min(max_samples);
-            let rows = usize::try_from(rows).unwrap_or(0);
-            out.weights.reserve_rows(rows);
-            out.times.reserve(rows);
-            out.lines.reserve(rows);
-            out.exact_times.reserve(rows);
-        }
-        store_batch(&mut out, &row, &batch)?;
+    rows.fill(&mut reader, &mut batch, 0)?;
+    if !batch.is_empty() {
+        // Room for the rows the file's size suggests at the first row's length (the
+        // tables still grow if the rows are shorter), so a large file is not regrown.
+        let rows = (size_hint / rows.first_row_bytes.unwrap_or(1)).min(max_samples);
+        let rows = usize::try_from(rows).unwrap_or(0);
+        out.weights.reserve_rows(rows);
+        out.times.reserve(rows);
+        out.lines.reserve(rows);
+        out.exact_times.reserve(rows);
     }
+    // The next batch is read (and hashed) while this one is parsed: reading is sequential,
+    // parsing parallel, and the two overlap. An error among this batch's rows comes before
+    // any in the next, so it is the one reported.
+    let mut next: Vec<(csv::ByteRecord, usize)> = Vec::with_capacity(ROW_BATCH);
+    while !rows.at_end {
+        let stored = out.times.len() + batch.len();
+        let (filled, kept) = rayon::join(
+            || rows.fill(&mut reader, &mut next, stored),
+            || store_batch(&mut out, &row, &batch),
+        );
+        kept?;
+        filled?;
+        std::mem::swap(&mut batch, &mut next);
+    }
+    store_batch(&mut out, &row, &batch)?;
     if let Some(e) = rows.pending {
         return Err(e);
     }
