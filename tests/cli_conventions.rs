@@ -267,7 +267,11 @@ fn usage_errors_exit_2_on_stderr() {
     }
     // No subcommand: the help, on stderr, and exit 2.
     let run = pecert(&dir, &[]);
-    refused(&run, "", &["Usage: pecert <COMMAND>", "Exit codes:"]);
+    refused(
+        &run,
+        "",
+        &["Usage: pecert [OPTIONS] <COMMAND>", "Exit codes:"],
+    );
 }
 
 /// `pecert check MISSING.json`: the error on stderr (not in the report), exit 2.

@@ -192,7 +192,7 @@ fn scan(cover: &PeCover<'_>, upper: bool, largest: bool, probe: Option<usize>) -
                 || (cover.scratch(), vec![0.0; cover.p() * cover.p()]),
                 |(sc, l), range| {
                     let mut b = seed;
-                    let ok = scan_block(cover, upper, largest, range.clone(), &mut b, sc, l);
+                    let ok = scan_group(cover, upper, largest, range.clone(), &mut b, sc, l);
                     (ok, b)
                 },
             )
@@ -211,6 +211,57 @@ fn scan(cover: &PeCover<'_>, upper: bool, largest: bool, probe: Option<usize>) -
     best
 }
 
+/// [`scan_block`] over a top-level block: dismissed as a whole when its bounding gramian
+/// allows, else block by block, each block from the same running value `best` (as blocks of
+/// one wave are), the results merged in order by [`better`] — so ties between blocks go to
+/// the first candidate in [`PeCover::rank`] order, as between the blocks of a wave.
+fn scan_group(
+    cover: &PeCover<'_>,
+    upper: bool,
+    largest: bool,
+    range: Range<usize>,
+    best: &mut (f64, usize),
+    sc: &mut PeScratch,
+    l: &mut [f64],
+) -> bool {
+    let seed = *best;
+    if range.len() > COVER_BLOCK
+        && seed.0.is_finite()
+        && block_dismissed(cover, upper, largest, range.clone(), seed.0, sc, l)
+    {
+        return true;
+    }
+    for c in PeCover::chunks(range) {
+        let mut b = seed;
+        if !scan_block(cover, upper, largest, c, &mut b, sc, l) {
+            *best = b;
+            return false;
+        }
+        if best.0.is_nan() || better(cover, largest, b, *best) {
+            *best = b;
+        }
+    }
+    true
+}
+
+/// Can no candidate of `range` go beyond `level` (side `upper`, extreme `largest`)? The float
+/// Cholesky test of the range's bounding gramian ([`dismissed`]); false when that gramian is
+/// not finite.
+fn block_dismissed(
+    cover: &PeCover<'_>,
+    upper: bool,
+    largest: bool,
+    range: Range<usize>,
+    level: f64,
+    sc: &mut PeScratch,
+    l: &mut [f64],
+) -> bool {
+    let p = cover.p();
+    cover
+        .gramian_over(range, upper, bounding_span(largest), sc)
+        .is_some_and(|g| dismissed(g, l, p, level, largest))
+}
+
 /// [`scan`] over `range` from the running value `best` (updated); `false` with `best` at the
 /// candidate when a gramian is not finite.
 fn scan_block(
@@ -224,12 +275,10 @@ fn scan_block(
 ) -> bool {
     let p = cover.p();
     if range.len() > 1 {
-        if best.0.is_finite() {
-            if let Some(g) = cover.gramian_over(range.clone(), upper, bounding_span(largest), sc) {
-                if dismissed(g, l, p, best.0, largest) {
-                    return true;
-                }
-            }
+        if best.0.is_finite()
+            && block_dismissed(cover, upper, largest, range.clone(), best.0, sc, l)
+        {
+            return true;
         }
         let mid = range.start + range.len() / 2;
         return scan_block(cover, upper, largest, range.start..mid, best, sc, l)
@@ -286,8 +335,19 @@ fn near_extreme(
         .map_init(
             || (cover.scratch(), vec![0.0; cover.p() * cover.p()]),
             |(sc, l), range| {
+                // The top-level block as a whole first; else each block with its own list
+                // (at most NEAR_TIES from each, as the blocks are the unit).
                 let mut found = Vec::new();
-                near_block(cover, upper, largest, level, at, range, sc, l, &mut found);
+                if range.len() > COVER_BLOCK
+                    && block_dismissed(cover, upper, largest, range.clone(), level, sc, l)
+                {
+                    return found;
+                }
+                for c in PeCover::chunks(range) {
+                    let mut part = Vec::new();
+                    near_block(cover, upper, largest, level, at, c, sc, l, &mut part);
+                    found.extend(part);
+                }
                 found
             },
         )
@@ -317,10 +377,8 @@ fn near_block(
         return;
     }
     if range.len() > 1 {
-        if let Some(g) = cover.gramian_over(range.clone(), upper, bounding_span(largest), sc) {
-            if dismissed(g, l, p, level, largest) {
-                return;
-            }
+        if block_dismissed(cover, upper, largest, range.clone(), level, sc, l) {
+            return;
         }
         let mid = range.start + range.len() / 2;
         near_block(

@@ -200,8 +200,25 @@ pub fn float_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
         min_pivot = min_pivot.min(d);
         let djj = d.sqrt();
         row_j[j] = djj;
-        for row_i in below.chunks_exact_mut(n) {
-            let v = (row_i[j] - dot(&row_i[..j], &row_j[..j])) / djj;
+        let rj = &row_j[..j];
+        // Four rows at a time share the loads of `r_j` (the same sums, bit for bit, as one
+        // row at a time: [`dot4`]).
+        let mut quads = below.chunks_exact_mut(4 * n);
+        for quad in &mut quads {
+            let (a, rest) = quad.split_at_mut(n);
+            let (b, rest) = rest.split_at_mut(n);
+            let (c, e) = rest.split_at_mut(n);
+            let s = dot4([&a[..j], &b[..j], &c[..j], &e[..j]], rj);
+            for (row, s) in [a, b, c, e].into_iter().zip(s) {
+                let v = (row[j] - s) / djj;
+                if !v.is_finite() {
+                    return Err((j, v));
+                }
+                row[j] = v;
+            }
+        }
+        for row_i in quads.into_remainder().chunks_exact_mut(n) {
+            let v = (row_i[j] - dot(&row_i[..j], rj)) / djj;
             if !v.is_finite() {
                 return Err((j, v));
             }
@@ -209,6 +226,35 @@ pub fn float_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
         }
     }
     Ok(min_pivot)
+}
+
+/// [`dot`] of four vectors `a[0..4]` (of one length) with `b`, in one pass over `b`: each of
+/// the four sums is evaluated exactly as [`dot`] evaluates it (the same partial sums, the same
+/// order), so the results are bit for bit those of four calls.
+#[inline(always)]
+fn dot4(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
+    let len = b.len();
+    let n8 = len / 8 * 8;
+    let mut acc = [[0.0f64; 8]; 4];
+    for k in (0..n8).step_by(8) {
+        let y = &b[k..k + 8];
+        for (r, row) in a.iter().enumerate() {
+            let x = &row[k..k + 8];
+            for t in 0..8 {
+                acc[r][t] = x[t].mul_add(y[t], acc[r][t]);
+            }
+        }
+    }
+    let mut out = [0.0; 4];
+    for r in 0..4 {
+        let c = &acc[r];
+        let mut s = ((c[0] + c[4]) + (c[1] + c[5])) + ((c[2] + c[6]) + (c[3] + c[7]));
+        for k in n8..len {
+            s += a[r][k] * b[k];
+        }
+        out[r] = s;
+    }
+    out
 }
 
 /// `Σ_k a_k b_k` in eight interleaved partial sums of fused multiply–adds (an order the
@@ -294,6 +340,54 @@ mod tests {
     use crate::rigor::scalar::{iv, point};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The float Cholesky one row at a time (the form before four rows shared a pass).
+    fn one_row_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
+        let mut least = f64::INFINITY;
+        for j in 0..n {
+            let rj: Vec<f64> = l[j * n..j * n + j].to_vec();
+            let pivot = l[j * n + j] - dot(&rj, &rj);
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return Err((j, pivot));
+            }
+            least = least.min(pivot);
+            l[j * n + j] = pivot.sqrt();
+            for i in j + 1..n {
+                let x = (l[i * n + j] - dot(&l[i * n..i * n + j], &rj)) / l[j * n + j];
+                if !x.is_finite() {
+                    return Err((j, x));
+                }
+                l[i * n + j] = x;
+            }
+        }
+        Ok(least)
+    }
+
+    /// Four rows per pass give the same factor, pivots and failures, bit for bit, as one row
+    /// at a time (so every verdict of the fast test is unchanged), on positive definite,
+    /// nearly singular and indefinite matrices of sizes 1 … 41.
+    #[test]
+    fn four_rows_per_pass_are_bit_identical() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in (1..=17).chain([29, 40, 41]) {
+            for shift in [1.0, 1e-12, -0.5] {
+                let b: Vec<f64> = (0..n * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+                let mut a = vec![0.0; n * n];
+                for i in 0..n {
+                    for j in 0..n {
+                        a[i * n + j] = (0..n).map(|k| b[i * n + k] * b[j * n + k]).sum::<f64>()
+                            / n as f64
+                            + if i == j { shift } else { 0.0 };
+                    }
+                }
+                let (mut x, mut y) = (a.clone(), a);
+                let (rx, ry) = (float_cholesky(&mut x, n), one_row_cholesky(&mut y, n));
+                assert_eq!(format!("{rx:?}"), format!("{ry:?}"), "n {n} shift {shift}");
+                let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&x), bits(&y), "n {n} shift {shift}");
+            }
+        }
+    }
 
     #[test]
     fn proves_and_refuses() {

@@ -224,9 +224,16 @@ pub fn prove_mu2_at_most(pb: &WindowProblem<'_>, b: f64) -> Result<(), PeRefusal
     PeCover::new(pb).prove_mu2_at_most(b)
 }
 
-/// Candidates per top-level block of [`PeCover`]'s proofs and of the float scans: fixed, so
-/// that the blocks, their splits and every result are the same on any thread count.
+/// Candidates per block of [`PeCover`]'s proofs and of the float scans below the top level:
+/// fixed, so that the blocks, their splits and every result are the same on any thread
+/// count.
 pub const COVER_BLOCK: usize = 128;
+
+/// Blocks of [`COVER_BLOCK`] per top-level block: a top-level block is tested once as a
+/// whole, and only when that fails block by block (then halved as before). Where the margin
+/// allows (most of a long signal) one test covers `8 × 128` candidates instead of eight; where
+/// it does not, the cost is one test more per eight.
+pub const COVER_GROUP: usize = 8;
 
 /// Reused space of one task: cumulative integrals, window integrals, a gramian, a Cholesky.
 pub struct PeScratch {
@@ -356,12 +363,21 @@ impl<'a> PeCover<'a> {
         }
     }
 
-    /// The top-level blocks, in candidate order.
+    /// The top-level blocks (groups of [`COVER_GROUP`] blocks), in candidate order.
     pub fn blocks(&self) -> Vec<Range<usize>> {
-        let n = self.len();
-        (0..n.div_ceil(COVER_BLOCK))
-            .map(|c| c * COVER_BLOCK..((c + 1) * COVER_BLOCK).min(n))
+        let (n, size) = (self.len(), COVER_BLOCK * COVER_GROUP);
+        (0..n.div_ceil(size))
+            .map(|c| c * size..((c + 1) * size).min(n))
             .collect()
+    }
+
+    /// The blocks of [`COVER_BLOCK`] candidates that make up the top-level block `range`, in
+    /// order.
+    pub fn chunks(range: Range<usize>) -> impl Iterator<Item = Range<usize>> {
+        range
+            .clone()
+            .step_by(COVER_BLOCK)
+            .map(move |a| a..(a + COVER_BLOCK).min(range.end))
     }
 
     /// The hull of the candidates in `range` (non-empty).
@@ -558,7 +574,15 @@ impl<'a> PeCover<'a> {
             .or_else(|| {
                 self.blocks()
                     .into_par_iter()
-                    .map_init(|| self.scratch(), |sc, r| self.cover(r, x, upper, sc))
+                    .map_init(
+                        || self.scratch(),
+                        |sc, r| {
+                            if r.len() > COVER_BLOCK && self.fast_over(r.clone(), x, upper, sc) {
+                                return None;
+                            }
+                            Self::chunks(r).find_map(|c| self.cover(c, x, upper, sc))
+                        },
+                    )
                     .find_first(|r| r.is_some())
                     .flatten()
             });
