@@ -403,3 +403,42 @@ fn an_unmet_requirement_names_the_network_file() {
     );
     assert!(run.stdout.contains("UNMET"), "{}", run.stdout);
 }
+
+/// `--timings` (before or after the command) adds one stderr line per stage — name, wall
+/// time, peak memory — and changes nothing else: the same stdout and certificate as without.
+#[test]
+fn timings_go_to_stderr_and_change_nothing_else() {
+    let dir = scene("timings");
+    let plain = pecert(&dir, &["certify", "network.toml", "--out", "a.json"]);
+    let timed = pecert(
+        &dir,
+        &["--timings", "certify", "network.toml", "--out", "b.json"],
+    );
+    let after = pecert(&dir, &["certify", "network.toml", "--timings", "-q"]);
+    assert_eq!(
+        (plain.code, timed.code, after.code),
+        (Some(0), Some(0), Some(0))
+    );
+    assert!(plain.stderr.is_empty(), "{}", plain.stderr);
+    assert_eq!(
+        plain.stdout.replace("a.json", "X"),
+        timed.stdout.replace("b.json", "X")
+    );
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    assert_eq!(read("a.json"), read("b.json"));
+    for run in [&timed, &after] {
+        for stage in ["load network and signals", "pe", "certify (all stages)"] {
+            let line = run
+                .stderr
+                .lines()
+                .find(|l| l.starts_with(&format!("timing: {stage} ")))
+                .unwrap_or_else(|| panic!("no `{stage}` line in {}", run.stderr));
+            assert!(line.contains(" s") && line.contains("MiB"), "{line}");
+        }
+        assert!(
+            run.stderr.lines().all(|l| l.starts_with("timing: ")),
+            "{}",
+            run.stderr
+        );
+    }
+}
