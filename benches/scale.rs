@@ -23,7 +23,9 @@
 //!
 //! Each measurement is the median of `--runs` (default 3) process runs of the release binary
 //! (`target/release/pecert`, built by `cargo bench`), with the peak resident set of each run
-//! from `wait4`. No timing is asserted anywhere: this prints numbers for the README.
+//! from `wait4`; below each instance, the median wall time and the peak memory of each of
+//! pecert's stages (its `--timings` lines). No timing is asserted anywhere: this prints
+//! numbers for the README.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -239,14 +241,20 @@ fn cyclic_max_off(row: &[bool]) -> usize {
     best
 }
 
-/// Runs `cmd` once: wall seconds and peak resident set (MiB) of the child, and its status.
-fn run_once(cmd: &mut Command) -> (f64, f64, bool) {
+/// Runs `cmd` once: wall seconds and peak resident set (MiB) of the child, its status, and
+/// its stderr (where `pecert --timings` prints its stages).
+fn run_once(cmd: &mut Command) -> (f64, f64, bool, String) {
+    use std::io::Read as _;
     let start = Instant::now();
-    let child = cmd
+    let mut child = cmd
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("spawn");
+    let mut stderr = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut stderr);
+    }
     let pid = child.id() as libc::pid_t;
     let mut status = 0;
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
@@ -255,7 +263,40 @@ fn run_once(cmd: &mut Command) -> (f64, f64, bool) {
     let wall = start.elapsed().as_secs_f64();
     assert_eq!(r, pid, "wait4");
     let ok = libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0;
-    (wall, usage.ru_maxrss as f64 / 1024.0, ok)
+    (wall, usage.ru_maxrss as f64 / 1024.0, ok, stderr)
+}
+
+/// The stages of one `pecert --timings` run, in the order they ended: name (a repeated name
+/// numbered `#2`, `#3`, …), wall seconds, peak RSS so far (MiB).
+fn stages(stderr: &str) -> Vec<(String, f64, f64)> {
+    let mut out: Vec<(String, f64, f64)> = Vec::new();
+    for line in stderr.lines() {
+        let Some(rest) = line.strip_prefix("timing: ") else {
+            continue;
+        };
+        let Some((name, nums)) = rest.split_once("  ") else {
+            continue;
+        };
+        let nums: Vec<f64> = nums
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        let (Some(&t), Some(&mem)) = (nums.first(), nums.get(1)) else {
+            continue;
+        };
+        let name = name.trim();
+        let seen = out
+            .iter()
+            .filter(|(n, _, _)| n.split(" #").next() == Some(name))
+            .count();
+        let name = if seen == 0 {
+            name.to_string()
+        } else {
+            format!("{name} #{}", seen + 1)
+        };
+        out.push((name, t, mem));
+    }
+    out
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -268,17 +309,38 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-fn measure(runs: usize, mut make: impl FnMut() -> Command) -> (f64, f64, bool) {
+/// The median wall time over `runs`, the largest peak RSS, whether every run succeeded, and
+/// per stage (from `--timings`, when the command prints it) the median wall time and the
+/// largest peak RSS so far.
+#[allow(clippy::type_complexity)]
+fn measure(
+    runs: usize,
+    mut make: impl FnMut() -> Command,
+) -> (f64, f64, bool, Vec<(String, f64, f64)>) {
     let mut walls = Vec::new();
     let mut rss: f64 = 0.0;
     let mut ok = true;
+    let mut per_stage: Vec<(String, Vec<f64>, f64)> = Vec::new();
     for _ in 0..runs {
-        let (w, r, o) = run_once(&mut make());
+        let (w, r, o, err) = run_once(&mut make());
         walls.push(w);
         rss = rss.max(r);
         ok &= o;
+        for (name, t, mem) in stages(&err) {
+            match per_stage.iter_mut().find(|(n, _, _)| *n == name) {
+                Some((_, ts, m)) => {
+                    ts.push(t);
+                    *m = m.max(mem);
+                }
+                None => per_stage.push((name, vec![t], mem)),
+            }
+        }
     }
-    (median(walls), rss, ok)
+    let per_stage = per_stage
+        .into_iter()
+        .map(|(n, ts, m)| (n, median(ts), m))
+        .collect();
+    (median(walls), rss, ok, per_stage)
 }
 
 fn main() {
@@ -312,9 +374,9 @@ fn main() {
             };
             (instance(&store, &sp), Some(5.0))
         };
-        let (t, rss, ok) = measure(runs, || {
+        let (t, rss, ok, per_stage) = measure(runs, || {
             let mut c = Command::new(&bin);
-            c.arg("certify").arg(&net);
+            c.arg("--timings").arg("certify").arg(&net);
             if let Some(b) = &bounds {
                 c.args(["--bounds", b]);
             }
@@ -336,7 +398,7 @@ fn main() {
             })
         });
         let (bt, brss, ratio) = match base {
-            Some((bt, brss, true)) => (
+            Some((bt, brss, true, _)) => (
                 format!("{bt:.3}"),
                 format!("{brss:.0}"),
                 format!("{:.2}", bt / t),
@@ -353,5 +415,9 @@ fn main() {
             },
             bounds.as_deref().unwrap_or("default")
         );
+        // Per stage (`pecert --timings`; stages that run in parallel overlap).
+        for (stage, st, mem) in &per_stage {
+            println!("    {stage:<30} {st:>10.3} s {mem:>9.0} MiB");
+        }
     }
 }
