@@ -22,8 +22,8 @@ use crate::model::Graph;
 use crate::rigor::mr::NonNegMr;
 use crate::rigor::scalar::point;
 use crate::rigor::settle::{
-    norm_estimate, norm_witness, proves_above, proves_below, verify_lower, SettleGrid, Sliding,
-    MAX_SUBSTEPS,
+    norm_estimate, norm_estimate_frobenius, norm_witness, proves_above, proves_below, verify_lower,
+    SettleGrid, Sliding, MAX_SUBSTEPS,
 };
 use crate::rigor::transition::HeldFactors;
 use crate::rigor::window::CumulativeIntegrals;
@@ -135,7 +135,12 @@ fn search(
         loop {
             if maybe_below(&sl, &mut v, target) && {
                 let phi = sl.product();
-                norm_estimate(&phi) + slack(&phi) <= target && proves_below(&phi, eps)
+                let slack = slack(&phi);
+                // The Frobenius norm (an upper estimate, O(n²)) spares the O(n³) spectral
+                // estimate where one singular value dominates; the proof decides either way.
+                (norm_estimate_frobenius(&phi) + slack <= target
+                    || norm_estimate(&phi) + slack <= target)
+                    && proves_below(&phi, eps)
             } {
                 d.push(Some(sl.hi()));
                 break;

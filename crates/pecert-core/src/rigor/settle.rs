@@ -391,6 +391,13 @@ pub fn norm_estimate(phi: &NonNegMr) -> f64 {
     float_extremes(&rows, n).1.max(0.0).sqrt()
 }
 
+/// Float `‖M P‖_F` from the midpoint `M` (a proposal): an upper estimate of
+/// [`norm_estimate`]'s `‖M P‖₂` at `O(n²)` instead of `O(n³)`, and nearly equal to it when one
+/// singular value dominates (long products).
+pub fn norm_estimate_frobenius(phi: &NonNegMr) -> f64 {
+    centred_mid(phi).iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
 /// A float vector `z` (coordinates of `1⊥`) nearly attaining `‖Φ‖₂` on `1⊥`, for
 /// [`proves_above`] (a proposal: the top right singular vector of `MP`, centred).
 pub fn norm_witness(phi: &NonNegMr) -> Vec<f64> {
