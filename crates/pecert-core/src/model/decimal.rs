@@ -53,7 +53,8 @@ pub fn parse_decimal(text: &str) -> Result<Decimal, DecimalError> {
     }
     let parts = split_numeral(s).ok_or(DecimalError::NotANumber)?;
     let negative = s.starts_with('-');
-    let (x, order) = match parts.small_significand().and_then(|(m, e)| clinger(m, e)) {
+    let small = parts.small_significand();
+    let (x, order) = match small.and_then(|(m, e)| clinger(m, e)) {
         Some((x, order)) => (if negative { -x } else { x }, Some(order)),
         None => {
             let x: f64 = s.parse().map_err(|_| DecimalError::NotANumber)?;
@@ -71,7 +72,7 @@ pub fn parse_decimal(text: &str) -> Result<Decimal, DecimalError> {
             (next_down(x), x)
         }
     };
-    let (lo, hi) = match order.or_else(|| compare_exact(&parts, x)) {
+    let (lo, hi) = match order.or_else(|| compare_exact(&parts, small, x)) {
         Some(Ordering::Equal) => return Ok(Decimal::exact(x)),
         // |v| > |x|: v is above x when positive, below when negative.
         Some(Ordering::Greater) => above(!negative),
@@ -292,7 +293,9 @@ fn split_numeral(s: &str) -> Option<Numeral<'_>> {
 /// `None` (undecided; the caller then encloses by both neighbours, which is sound) for
 /// numerals with more than 1200 significant digits or a decimal exponent outside
 /// `[−1500, 400]`: such numerals are refused as overflowing, or lie below `2^−1074` anyway.
-fn compare_exact(n: &Numeral<'_>, x: f64) -> Option<Ordering> {
+/// `small` is the numeral's [`Numeral::small_significand`] (computed once by [`parse_decimal`]
+/// for both of its paths).
+fn compare_exact(n: &Numeral<'_>, small: Option<(u64, i64)>, x: f64) -> Option<Ordering> {
     let bits = x.abs().to_bits();
     let (biased, frac) = ((bits >> 52) as i64, bits & ((1 << 52) - 1));
     let (m, e2) = if biased == 0 {
@@ -300,7 +303,7 @@ fn compare_exact(n: &Numeral<'_>, x: f64) -> Option<Ordering> {
     } else {
         (frac | (1 << 52), biased - 1075)
     };
-    if let Some((big_m, e10)) = n.small_significand() {
+    if let Some((big_m, e10)) = small {
         if let Some(ord) = compare_small(big_m, e10, m, e2) {
             return Some(ord);
         }
@@ -710,7 +713,7 @@ mod tests {
                     fast += 1;
                     let want: f64 = s.trim_start_matches('-').parse().unwrap();
                     assert_eq!(x.to_bits(), want.to_bits(), "{s}");
-                    assert_eq!(Some(order), compare_exact(&n, x), "{s}");
+                    assert_eq!(Some(order), compare_exact(&n, Some((m, e)), x), "{s}");
                 }
             }
             assert_eq!(
