@@ -1,18 +1,28 @@
 //! `settle`: the worst-case settling time `T*(ε) = sup_s min{θ : ‖Φ(s + θ, s)‖ ≤ ε on 1⊥}` of
 //! the disagreement, searched in floating point on the grid of [`crate::rigor::settle`] and
-//! proved there (only its `verify_upper` and `verify_lower` make the claim).
+//! proved there (only its `proves_below`, `verify_lower` and `proves_above` make the claim).
 //!
 //! **Search.** For each start cell `q` the first grid point `D(q)` whose product `Φ(τ_D, τ_q)`
-//! has a float norm estimate below `ε`; `D` is non-decreasing in `q` (a later start has
-//! fewer factors), so one pass of two pointers over a sliding window finds all of them with
-//! amortised O(1) GEMMs per cell; `D(q)` is taken only where the checker's own test
-//! (`proves_below`) proves `‖Φ(τ_D, τ_q)‖ ≤ ε`. Then `upper = max_q (τ_{D(q)} − τ_{q−1})` (on a
-//! finite horizon, the cells from which `ε` is not reached before `t_N` add `t_N − τ_{q−1}`):
-//! the checker's `verify_upper` tests each cell at the last grid point within `upper`, at or
-//! after `D(q)`, where the true norm is smaller still. `lower = τ_j − τ_q` for the last
-//! `j < D(q)` whose norm is proved above `ε` (one vector), at the cell where that is largest. Both ends are within about two grid steps of `T*`, so a
-//! second pass on a finer grid (each hold cut into `K` parts) is run when the first leaves
-//! `upper > 1.015·lower`.
+//! has a float norm estimate (plus the enclosure's radius) below `ε`; `D` is non-decreasing in
+//! `q` (a later start has fewer factors), so one pass of two pointers over a sliding window
+//! finds all of them with amortised O(1) GEMMs per cell. The proposal is
+//! `upper = max_q (τ_{D(q)} − τ_{q−1})` (on a finite horizon, the cells from which `ε` is not
+//! reached before `t_N` add `t_N − τ_{q−1}`).
+//!
+//! **Cover.** `upper` is then proved for every cell, but not by one proof per cell: a proof
+//! of `‖Φ(τ_j, τ_q′)‖ ≤ ε` covers every earlier cell `q ≤ q′` with `τ_j ≤ τ_{q−1} + upper`
+//! (monotonicity: `Φ(t, s) = Φ(t, τ_j) Φ(τ_j, τ_q′) Φ(τ_q′, s)`, the outer factors
+//! contractions on `1⊥`), so the first uncovered cell is proved at `D(q′)` for the latest `q′`
+//! that still covers it. Only the cells whose own settling time is near the worst need a
+//! proof each (on tier2, 347 proofs for 4 × 10⁴ cells). A proof that fails there is replaced
+//! by one for the cell alone from `D(q)` on, which may raise `upper`. The checker's
+//! `verify_upper` tests each cell at the last grid point within `upper`, at or after these,
+//! where the true norm is smaller still.
+//!
+//! **Lower end.** `lower = τ_j − τ_q` for the last `j < D(q)` whose norm is proved above `ε`
+//! (one vector), at the cell where that is largest. Both ends are within about two grid steps
+//! of `T*`, so a second pass on a finer grid (each hold cut into `K` parts) is run when the
+//! first leaves `upper > 1.015·lower`.
 
 use inari::Interval;
 use rayon::prelude::*;
@@ -110,7 +120,8 @@ pub fn settle_time(
 }
 
 /// `D(q)` for `q = 1 … NK` (index `q − 1`; `None`: not reached before `t_N`), by the float
-/// estimate (module doc, "Search"); `Err` beyond `steps` grid steps.
+/// estimate alone (module doc, "Search"; [`prove`] proves what the claim needs); `Err` beyond
+/// `steps` grid steps.
 fn search(
     grid: &SettleGrid<'_>,
     eps: f64,
@@ -137,10 +148,9 @@ fn search(
                 let phi = sl.product();
                 let slack = slack(&phi);
                 // The Frobenius norm (an upper estimate, O(n²)) spares the O(n³) spectral
-                // estimate where one singular value dominates; the proof decides either way.
-                (norm_estimate_frobenius(&phi) + slack <= target
-                    || norm_estimate(&phi) + slack <= target)
-                    && proves_below(&phi, eps)
+                // estimate where one singular value dominates.
+                norm_estimate_frobenius(&phi) + slack <= target
+                    || norm_estimate(&phi) + slack <= target
             } {
                 d.push(Some(sl.hi()));
                 break;
@@ -151,24 +161,20 @@ fn search(
             }
             sl.push();
             taken += 2.0; // the push, and its share of the front's rebuild
-                          // Every 64 steps: is the radius alone already above ε? It only grows with the
-                          // window, so no longer window could be proved to settle.
-            let phi = if (sl.hi() - sl.lo()) % 64 == 0 {
-                Some(sl.product())
-            } else {
-                None
-            };
-            if let Some(phi) =
-                phi.filter(|p| p.rel + p.abs * grid.n() as f64 > eps || !p.is_bounded())
-            {
-                return Err(format!(
-                    "the enclosure of the products is wider than ε after {} grid steps \
-                     (relative radius {:e}, absolute {:e}): the settling time cannot be \
-                     proved at this precision",
-                    sl.hi() - sl.lo(),
-                    phi.rel,
-                    phi.abs
-                ));
+            if (sl.hi() - sl.lo()) % 64 == 0 {
+                // Every 64 steps: is the radius alone already above ε? It only grows with
+                // the window, so no longer window could be proved to settle.
+                let phi = sl.product();
+                if phi.rel + phi.abs * grid.n() as f64 > eps || !phi.is_bounded() {
+                    return Err(format!(
+                        "the enclosure of the products is wider than ε after {} grid steps \
+                         (relative radius {:e}, absolute {:e}): the settling time cannot be \
+                         proved at this precision",
+                        sl.hi() - sl.lo(),
+                        phi.rel,
+                        phi.abs
+                    ));
+                }
             }
             if taken > steps {
                 return Err(format!(
@@ -270,6 +276,92 @@ fn maybe_below(
     true
 }
 
+/// Proves `upper` for every cell `q` of `d` (`d[q − 1] = D(q)`; module doc, "Cover"): by a proof of
+/// `‖Φ(τ_j, τ_q′)‖ ≤ ε` for some `q′ ≥ q` with `τ_j ≤ τ_{q−1} + upper` (`reach(q − 1, j) ≤
+/// upper`), since `Φ(t, s) = Φ(t, τ_j) Φ(τ_j, τ_q′) Φ(τ_q′, s)` and the outer factors are
+/// contractions on `1⊥`. Each proof is at the float point `D(q′)` of the latest `q′` that
+/// covers the first cell not yet covered, so one proof covers every cell whose own settling
+/// time leaves room; a proof that fails there is replaced by one for `q` alone, from `D(q)`
+/// on, which may raise `upper` (returned). `Err` when a cell cannot be proved within the
+/// work budget.
+fn cover(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    d: &[usize],
+    mut upper: f64,
+    reach: &impl Fn(usize, usize, bool) -> f64,
+    budget: SettleBudget,
+) -> Result<f64, String> {
+    let cells = d.len();
+    let dq = |q: usize| d[q - 1];
+    let mut sl = Sliding::new(grid, 1, budget.cap);
+    let steps = budget.work / ((grid.n() as f64).powi(3) + 2000.0);
+    let mut taken = 0.0;
+    let mut failed: Option<usize> = None;
+    let mut q = 1;
+    while q <= cells {
+        let mut last = q.max(sl.lo());
+        while last < cells && reach(q - 1, dq(last + 1), false) <= upper {
+            last += 1;
+        }
+        if failed != Some(last) && reach(q - 1, dq(last), false) <= upper {
+            let before = (sl.lo(), sl.hi());
+            sl.move_to(last, dq(last).max(sl.hi()))?;
+            taken += (sl.hi() - before.1 + sl.lo() - before.0) as f64;
+            if reach(q - 1, sl.hi(), false) <= upper && proves_below(&sl.product(), eps) {
+                q = last + 1;
+                continue;
+            }
+            failed = Some(last);
+        }
+        // Cell `q` alone, from its own float point on.
+        let (j, work) = prove_alone(grid, eps, q, dq(q), steps - taken)?;
+        taken += work;
+        upper = upper.max(reach(q - 1, j, false));
+        q += 1;
+    }
+    Ok(upper)
+}
+
+/// The first `j ≥ from` with `‖Φ(τ_j, τ_q)‖ ≤ ε` proved (the product formed afresh, then
+/// one factor at a time), and the grid steps spent; `Err` past the horizon or `steps`.
+fn prove_alone(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    q: usize,
+    from: usize,
+    steps: f64,
+) -> Result<(usize, f64), String> {
+    let mut phi = NonNegMr::identity(grid.n());
+    let mut taken = 0.0;
+    for k in q..from {
+        phi = grid.factor(k).mul(&phi);
+        taken += 1.0;
+    }
+    let mut j = from;
+    loop {
+        if proves_below(&phi, eps) {
+            return Ok((j, taken));
+        }
+        if !grid.periodic() && j >= grid.cells() {
+            return Err(format!(
+                "‖Φ(τ_j, τ_{q})‖ ≤ ε on 1⊥ is not proved for any j from {from} (where the \
+                 float estimate has it settled) to the horizon"
+            ));
+        }
+        if taken > steps {
+            return Err(format!(
+                "‖Φ(τ_j, τ_{q})‖ ≤ ε on 1⊥ is not proved for any j from {from} (where the \
+                 float estimate has it settled) to {j}: more grid steps are needed than the \
+                 limit settle_work allows (raise it with --limit settle_work=N)"
+            ));
+        }
+        phi = grid.factor(j).mul(&phi);
+        j += 1;
+        taken += 1.0;
+    }
+}
+
 /// Proves the ends from `d` (module doc): the upper end for every cell, the lower end at the
 /// cell where it is largest (first of the best four that proves), else 0.
 fn prove(
@@ -312,6 +404,9 @@ fn prove(
             }
         }
     }
+    // Until here `upper` rests on float estimates: prove that it covers every reached cell.
+    let reached: Vec<usize> = d.iter().map_while(|x| *x).collect();
+    let upper = cover(grid, eps, &reached, upper, &reach, budget)?;
     // The lower end: the cells whose last unsettled point lies farthest from their start.
     let mut cands: Vec<(f64, usize, usize)> = d
         .iter()

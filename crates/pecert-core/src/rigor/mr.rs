@@ -397,7 +397,7 @@ impl NonNegMr {
     /// in any order, has `|ŝ − s| ≤ γ_{k−1} s` (Higham §4.2; additions carry no underflow
     /// term), so `s ≤ ŝ/(1 − γ_k)`; rounding is monotone, so the largest float sum times that
     /// factor, rounded up, bounds every row.
-    fn norm_inf_up(&self) -> f64 {
+    pub fn norm_inf_up(&self) -> f64 {
         let mut rows = vec![0.0f64; self.mid.nrows()];
         for col in self.mid.column_iter() {
             for (r, &x) in rows.iter_mut().zip(col.iter()) {
@@ -409,7 +409,7 @@ impl NonNegMr {
     }
 
     /// Upper bound on `‖M‖₁`, the largest column sum (as [`Self::norm_inf_up`]).
-    fn norm_one_up(&self) -> f64 {
+    pub fn norm_one_up(&self) -> f64 {
         let s = self
             .mid
             .column_iter()

@@ -28,8 +28,11 @@
 //!
 //! **Norms.** `Φ` acts on the coordinates `z` of `1⊥` (`δ = Qz`, `Q = [I; −1ᵀ]`) as
 //! `A = [I 0]ΦQ` with `‖δ‖² = zᵀG₀z`, `G₀ = QᵀQ = I + 11ᵀ` (as `rigor::transition` does), so
-//! `‖Φ‖ ≤ ε` on `1⊥` is `AᵀG₀A ⪯ ε²G₀`, proved for every member of the enclosure by
-//! [`proves_below`] (float GEMMs with a proved error bound, then Rump's verified Cholesky).
+//! `‖Φ‖ ≤ ε` on `1⊥` is `AᵀG₀A ⪯ ε²G₀`. [`proves_below`] proves it first for the float
+//! midpoint alone, with the enclosure's radius added to the norm by the triangle inequality
+//! ([`proves_below_direct`]: one float GEMM with a proved error bound, then Rump's verified
+//! Cholesky), and where that fails for every member of the enclosure in midpoint–radius
+//! arithmetic ([`proves_below_gram`], weaker for small `ε`: the radius enters the Gram matrix).
 //! `‖Φ‖ > ε` is shown by one vector: `‖ΦQz‖² > ε²·zᵀG₀z` in interval arithmetic for every
 //! member of the enclosure (the true `Φ` is one).
 
@@ -41,8 +44,8 @@ use super::chain::segment_part_factors;
 use super::eigen::{float_extremes, sym_eigen};
 use nalgebra::DMatrix;
 
-use super::cholesky::prove_pd_float;
-use super::mr::{add_up, spacing, up, MrMatrix, NonNegMr};
+use super::cholesky::{prove_pd_float, prove_pd_shifted};
+use super::mr::{add_up, gamma, spacing, up, MrMatrix, NonNegMr, ETA, U};
 use super::scalar::point;
 use super::window::CumulativeIntegrals;
 
@@ -286,7 +289,92 @@ impl<'g, G: Factors + ?Sized> Sliding<'g, G> {
     }
 }
 
-/// Proves `‖Φ‖₂ ≤ eps` on `1⊥` for every member of the enclosure `phi` (node coordinates;
+/// Proves `‖Φ‖₂ ≤ eps` on `1⊥` for the true transition `Φ` enclosed by `phi` (module doc,
+/// "Norms"): [`proves_below_direct`], and where that fails [`proves_below_gram`] (the test of
+/// format 1.0's first checkers, kept so that every certificate they accepted is accepted).
+pub fn proves_below(phi: &NonNegMr, eps: f64) -> bool {
+    proves_below_direct(phi, eps) || proves_below_gram(phi, eps)
+}
+
+/// Proves `‖Φ‖₂ ≤ eps` on `1⊥` for every member `Φ` of `phi = ⟨M, r, a⟩` by the triangle
+/// inequality around the float midpoint: `‖Φδ‖ ≤ ‖Mδ‖ + ‖(Φ − M)δ‖`, with
+/// `‖Φ − M‖₂ ≤ ‖rM + aJ‖₂ ≤ ρ_R = r·√(‖M‖₁‖M‖_∞) + n·a` (the spectral norm is monotone on
+/// non-negative matrices and `|Φ − M| ≤ rM + aJ`), and `‖Mδ‖ ≤ ε′‖δ‖` on `1⊥` for
+/// `ε′ = ε − ρ_R` proved for the point matrix `M`:
+/// 1. `B̂ = fl(MQ)` (`b̂_ib = fl(m_ib − m_i,n−1)`; a difference's rounding error is at most
+///    `u|fl(·)|`, and it is exact when subnormal: `|B − B̂| ≤ u|B̂|` entrywise, so
+///    `‖BᵀB − B̂ᵀB̂‖₂ ≤ (2u + u²)‖B̂‖_F²`);
+/// 2. `Ĉ = fl(B̂ᵀB̂)` by a float GEMM in any order, its lower triangle taken for both halves
+///    (each entry is a computed dot product): Lemma D of [`super::mr`] gives
+///    `|Ĉ − B̂ᵀB̂| ≤ γ_n|B̂|ᵀ|B̂| + nηJ`, and `‖|B̂|ᵀ|B̂|‖₂ ≤ ‖B̂‖_F²`;
+/// 3. `Ŝ = fl(eG₀ − Ĉ)` for a float `e ≤ ε′²` (`eG₀` exact: entries `e` and `2e`), each
+///    entry within `u|ŝ_ij|` of the exact difference, so within `u‖Ŝ‖_F` in norm;
+/// 4. Rump's test ([`prove_pd_shifted`]) of `Ŝ` with the radius
+///    `ρ = (γ_n + 2u + u²)‖B̂‖_F² + m·nη + u‖Ŝ‖_F` (every term rounded up; the Frobenius
+///    norms bounded by Lemma D for the non-negative sums of squares).
+///
+/// Then `eG₀ − BᵀB ≻ 0`: for `δ = Qz ≠ 0` (every `δ ∈ 1⊥` is one, `z` its first `n − 1`
+/// entries), `‖Mδ‖² = zᵀBᵀBz < e·zᵀG₀z ≤ ε′²‖δ‖²`, hence `‖Φδ‖ ≤ (ε′ + ρ_R)‖δ‖ = ε‖δ‖`.
+/// The radius enters the norm once, additively, instead of through the Gram matrix as in
+/// [`proves_below_gram`], so small `ε` need a relative margin of about `ρ_R/ε`, not
+/// `n·ρ_R/ε`. Cost: one `n × n` GEMM and `O(n²)` work besides Rump's Cholesky.
+pub fn proves_below_direct(phi: &NonNegMr, eps: f64) -> bool {
+    let n = phi.rows();
+    if n < 2 {
+        return phi.is_bounded() && eps > 0.0; // 1⊥ = {0}
+    }
+    if !phi.is_bounded() || !(eps > 0.0 && eps.is_finite()) {
+        return false;
+    }
+    let mid = &phi.mid;
+    if mid.iter().any(|x| !x.is_finite()) {
+        return false;
+    }
+    let m = n - 1;
+    // ρ_R and ε′ = ε − ρ_R, then e ≤ ε′².
+    let norm_m = (point(phi.norm_one_up()) * point(phi.norm_inf_up())).sqrt();
+    let rho_r = point(phi.rel) * norm_m + point(phi.abs) * point(n as f64);
+    let eps_r = point(eps) - rho_r;
+    if !(eps_r.inf() > 0.0) {
+        return false;
+    }
+    let e = point(eps_r.inf()).sqr().inf();
+    if !(e > 0.0) {
+        return false;
+    }
+    // 1. B̂ = fl(MQ).
+    let b = DMatrix::from_fn(n, m, |i, j| mid[(i, j)] - mid[(i, m)]);
+    // 2. Ĉ = fl(B̂ᵀB̂).
+    let c = b.tr_mul(&b);
+    // 3. Ŝ = fl(eG₀ − Ĉ), lower triangle.
+    let s = DMatrix::from_fn(m, m, |i, j| {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let g = if i == j { 2.0 * e } else { e };
+        g - c[(i, j)]
+    });
+    if s.iter().any(|x| !x.is_finite()) {
+        return false;
+    }
+    // Sums of k non-negative squares, bounded above (Lemma D: (ŝ + kη)/(1 − γ_k)).
+    let sum_sq_up = |v: &mut dyn Iterator<Item = f64>, k: usize| -> Interval {
+        let s_hat: f64 = v.map(|x| x * x).sum();
+        (point(s_hat) + point(k as f64) * point(ETA)) / (point(1.0) - point(gamma(k)))
+    };
+    let fb2 = sum_sq_up(&mut b.iter().copied(), n * m);
+    let fs = sum_sq_up(&mut s.iter().copied(), m * m).sqrt();
+    let u = point(U);
+    let rho = (point(gamma(n)) + point(2.0) * u + u * u) * fb2
+        + point((m * n) as f64) * point(ETA)
+        + u * fs;
+    let rho = rho.sup();
+    if !(rho.is_finite() && fb2.sup().is_finite()) {
+        return false;
+    }
+    let mut work = Vec::new();
+    prove_pd_shifted(m, |i, j| s[(i, j)], 0.0, rho, &mut work).is_ok()
+}
+
+/// Proves `‖Φ‖₂ ≤ eps` on `1⊥` for the true `Φ` in the enclosure `phi` (node coordinates;
 /// module doc, "Norms"), in midpoint–radius arithmetic throughout (every step proved in
 /// [`super::mr`]):
 /// 1. `Φ` entrywise (`NonNegMr::to_mr`), then `A = [I 0]ΦQ`, `A_ab = Φ_ab − Φ_a,n−1`
@@ -300,7 +388,7 @@ impl<'g, G: Factors + ?Sized> Sliding<'g, G> {
 ///    `‖X − S_sym‖₂ ≤ ‖R‖_∞` for the non-negative symmetric radius `R` (largest row sum,
 ///    each addition rounded up);
 /// 5. Rump's test ([`prove_pd_float`]) of `S_sym` with that radius.
-pub fn proves_below(phi: &NonNegMr, eps: f64) -> bool {
+pub fn proves_below_gram(phi: &NonNegMr, eps: f64) -> bool {
     if !phi.is_bounded() || !(eps > 0.0) {
         return false;
     }
@@ -580,6 +668,68 @@ mod tests {
             assert!(
                 !proves_above(&enc, 1.02 * norm, &z),
                 "case {case}: ‖Φ‖ = {norm}"
+            );
+        }
+    }
+
+    /// The direct test (midpoint plus radius) against singular values of an independent
+    /// float product, on products long enough to reach `‖Φ‖ ≈ 1e-7`: it never proves below
+    /// the norm (0.1 % under it), and proves 0.1 % above it where the Gram test, whose
+    /// radius enters squared through `AᵀG₀A`, needs more room at small norms; both agree
+    /// with the combined [`proves_below`].
+    #[test]
+    fn direct_norm_test_is_sound_and_sharp() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let mut small = 0;
+        for case in 0..40 {
+            let n = rng.gen_range(2..13);
+            let steps = rng.gen_range(1..400);
+            let t: f64 = rng.gen_range(0.02..0.1);
+            let mut enc = NonNegMr::identity(n);
+            let mut flt = DMatrix::identity(n, n);
+            for _ in 0..steps {
+                let (l, li) = laplacian(&mut rng, n);
+                enc = held_factor(&li, iv(t, t)).mul(&enc);
+                flt = expm(&l, t) * flt;
+            }
+            let norm = norm_perp(&flt);
+            if !(norm > 1e-8) {
+                continue;
+            }
+            small += usize::from(norm < 1e-4);
+            let msg = format!("case {case}: n = {n}, {steps} factors, ‖Φ‖ = {norm:e}");
+            assert!(!proves_below_direct(&enc, 0.999 * norm), "{msg}");
+            assert!(!proves_below(&enc, 0.999 * norm), "{msg}");
+            assert!(proves_below_direct(&enc, 1.001 * norm), "{msg}");
+            assert!(proves_below(&enc, 1.001 * norm), "{msg}");
+            if proves_below_gram(&enc, 1.001 * norm) {
+                assert!(proves_below_direct(&enc, 1.001 * norm), "{msg}");
+            }
+        }
+        assert!(small >= 5, "too few small norms tested ({small})");
+    }
+
+    /// An enclosure whose radius alone exceeds `ε` proves nothing, whatever its midpoint.
+    #[test]
+    fn direct_norm_test_counts_the_radius() {
+        let n = 4;
+        let mid = DMatrix::from_element(n, n, 1.0 / n as f64); // ‖M‖ = 0 on 1⊥
+        for (rel, abs, eps, expect) in [
+            (0.0, 0.0, 1e-12, true),
+            (1e-3, 0.0, 0.9e-3, false),
+            (1e-3, 0.0, 1.1e-3, true),
+            (0.0, 1e-4, 3.9e-4, false),
+            (0.0, 1e-4, 4.1e-4, true),
+        ] {
+            let phi = NonNegMr {
+                mid: mid.clone(),
+                rel,
+                abs,
+            };
+            assert_eq!(
+                proves_below_direct(&phi, eps),
+                expect,
+                "r = {rel}, a = {abs}, ε = {eps}"
             );
         }
     }
