@@ -65,7 +65,7 @@ use inari::Interval;
 
 use crate::model::decimal::next_down;
 use crate::model::{Network, TreeCoords};
-use crate::rigor::eigen::float_extremes;
+use crate::rigor::eigen::{float_extremes, float_extremes_lower};
 use crate::rigor::scalar::point;
 use crate::rigor::window::CumulativeIntegrals;
 
@@ -416,6 +416,8 @@ impl TreeF {
         f64::INFINITY
     }
 
+    /// The lower triangle (row-major, `b ≤ a`) of `M = Σ_e w_e r_e r_eᵀ` into `m`; the upper
+    /// triangle is left as it was (every reader takes the lower one).
     fn gramian(&self, w: &[f64], m: &mut [f64]) {
         let p = self.p;
         m[..p * p].iter_mut().for_each(|x| *x = 0.0);
@@ -424,8 +426,9 @@ impl TreeF {
             if we == 0.0 {
                 continue;
             }
-            for &(a, sa) in col {
-                for &(b, sb) in col {
+            // `col` is sorted by row: `b ≤ a` are the entries up to `a`'s own.
+            for (i, &(a, sa)) in col.iter().enumerate() {
+                for &(b, sb) in &col[..=i] {
                     m[a * p + b] += we * sa * sb;
                 }
             }
@@ -505,20 +508,14 @@ impl Extremes {
         if !(need_lo || need_hi) {
             return Pushed::Same;
         }
+        // Only the extremes whose Cholesky test failed are computed (the gramians hold their
+        // lower triangles, [`TreeF::gramian`]).
         let (a, b) = if same {
-            float_extremes(m_lo, p)
+            float_extremes_lower(m_lo, p, need_lo, need_hi)
         } else {
             (
-                if need_lo {
-                    float_extremes(m_lo, p).0
-                } else {
-                    f64::INFINITY
-                },
-                if need_hi {
-                    float_extremes(m_hi, p).1
-                } else {
-                    f64::NEG_INFINITY
-                },
+                float_extremes_lower(m_lo, p, need_lo, false).0,
+                float_extremes_lower(m_hi, p, false, need_hi).1,
             )
         };
         let mut moved = false;
@@ -700,9 +697,9 @@ impl<'a> Search<'a> {
         if self.sig.period.is_some() {
             let last = self.sig.bands.len() - 1;
             t.gramian(self.sig.total(0), &mut self.mat);
-            let lo = float_extremes(&self.mat, p).0;
+            let lo = float_extremes_lower(&self.mat, p, true, false).0;
             t.gramian(self.sig.total(last), &mut self.mat);
-            let hi = float_extremes(&self.mat, p).1;
+            let hi = float_extremes_lower(&self.mat, p, false, true).1;
             t.period_extremes = Some((lo, hi));
         }
         t

@@ -344,6 +344,46 @@ pub fn float_extremes(m: &[f64], p: usize) -> (f64, f64) {
     }
 }
 
+/// [`float_extremes`] of the symmetric matrix whose lower triangle is that of the row-major
+/// `p × p` float matrix `m` (the upper triangle is not read), computing only the extremes
+/// asked for: `(λ_min, λ_max)` with `+∞` (resp. `−∞`) for one not asked for. The same
+/// tridiagonal form and bisection as [`float_extremes`], so the values are the same floats
+/// (a proposal).
+pub fn float_extremes_lower(m: &[f64], p: usize, lo: bool, hi: bool) -> (f64, f64) {
+    let mut a = vec![0.0; p * p];
+    for i in 0..p {
+        for j in 0..=i {
+            a[i * p + j] = m[i * p + j];
+            a[j * p + i] = m[i * p + j];
+        }
+    }
+    if p <= 2 {
+        let (x, y) = float_extremes(&a, p);
+        return (
+            if lo { x } else { f64::INFINITY },
+            if hi { y } else { f64::NEG_INFINITY },
+        );
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return (f64::NAN, f64::NAN);
+    }
+    let mut d = vec![0.0; p];
+    let mut e = vec![0.0; p];
+    tridiagonalize(&mut a, p, &mut d, &mut e);
+    (
+        if lo {
+            sturm_extreme(&d, &e, false)
+        } else {
+            f64::INFINITY
+        },
+        if hi {
+            sturm_extreme(&d, &e, true)
+        } else {
+            f64::NEG_INFINITY
+        },
+    )
+}
+
 /// The smallest (or, with `largest`, the largest) eigenvalue of the symmetric tridiagonal
 /// matrix with diagonal `d` and off-diagonal `e` (`e[i]` couples `i`, `i + 1`), by bisection
 /// on Sturm counts (Golub & Van Loan §8.4.1; the count of eigenvalues below `x` is the number
@@ -717,6 +757,35 @@ mod tests {
             }
         }
         m
+    }
+
+    /// The lower-triangle form gives the same floats as [`float_extremes`] of the full
+    /// matrix, whatever the upper triangle holds, and only the extremes asked for.
+    #[test]
+    fn lower_triangle_extremes_are_the_full_ones() {
+        let mut rnd = xorshift(0x5eed);
+        for n in 0..=12 {
+            for kind in 0..7 {
+                let m = test_matrix(n, kind, &mut rnd);
+                let mut garbage = m.clone();
+                for i in 0..n {
+                    for j in i + 1..n {
+                        garbage[i * n + j] = 1e6 * rnd();
+                    }
+                }
+                let full = float_extremes(&m, n);
+                let both = float_extremes_lower(&garbage, n, true, true);
+                assert_eq!(both.0.to_bits(), full.0.to_bits(), "n = {n}, kind {kind}");
+                assert_eq!(both.1.to_bits(), full.1.to_bits(), "n = {n}, kind {kind}");
+                let lo = float_extremes_lower(&garbage, n, true, false);
+                let hi = float_extremes_lower(&garbage, n, false, true);
+                assert_eq!(
+                    (lo.0.to_bits(), lo.1),
+                    (full.0.to_bits(), f64::NEG_INFINITY)
+                );
+                assert_eq!((hi.0, hi.1.to_bits()), (f64::INFINITY, full.1.to_bits()));
+            }
+        }
     }
 
     /// The values-only QL solver against Jacobi (an independent algorithm) on random,
