@@ -77,8 +77,31 @@ pub fn mul_up(x: f64, y: f64) -> f64 {
     }
 }
 
-/// A float `≥ γ_k = k u / (1 − k u)` (rounded up; `+∞` when `k u ≥ 1`).
+/// A float `≥ γ_k = k u / (1 − k u)` (rounded up; `+∞` when `k u ≥ 1`): [`gamma_of`],
+/// looked up for `k <` [`GAMMA_TABLE`] (the same floats, computed once).
 pub fn gamma(k: usize) -> f64 {
+    match gamma_table().get(k) {
+        Some(&(g, _)) => g,
+        None => gamma_of(k),
+    }
+}
+
+/// `γ_k` and `1/(1 − γ_k)` are tabulated below this `k` (matrix dimensions and inner lengths
+/// of products: every product pays for them otherwise, which for `n ≤ 10` costs more than
+/// the GEMM).
+const GAMMA_TABLE: usize = 1024;
+
+fn gamma_table() -> &'static [(f64, f64)] {
+    static TABLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..GAMMA_TABLE)
+            .map(|k| (gamma_of(k), inv_one_minus_gamma_of(k)))
+            .collect()
+    })
+}
+
+/// `γ_k` in interval arithmetic, upper end.
+fn gamma_of(k: usize) -> f64 {
     let ku = point(k as f64) * point(U);
     let d = point(1.0) - ku;
     if !(d.inf() > 0.0) {
@@ -87,9 +110,16 @@ pub fn gamma(k: usize) -> f64 {
     (ku / d).sup()
 }
 
-/// A float `≥ 1/(1 − γ_k)` (rounded up; `+∞` when `γ_k ≥ 1`).
+/// A float `≥ 1/(1 − γ_k)` (rounded up; `+∞` when `γ_k ≥ 1`), tabulated as [`gamma`].
 fn inv_one_minus_gamma(k: usize) -> f64 {
-    let g = gamma(k);
+    match gamma_table().get(k) {
+        Some(&(_, phi)) => phi,
+        None => inv_one_minus_gamma_of(k),
+    }
+}
+
+fn inv_one_minus_gamma_of(k: usize) -> f64 {
+    let g = gamma_of(k);
     let d = point(1.0) - point(g.min(1.0));
     if !(d.inf() > 0.0) {
         return f64::INFINITY;
@@ -398,13 +428,21 @@ impl NonNegMr {
     /// term), so `s ≤ ŝ/(1 − γ_k)`; rounding is monotone, so the largest float sum times that
     /// factor, rounded up, bounds every row.
     pub fn norm_inf_up(&self) -> f64 {
-        let mut rows = vec![0.0f64; self.mid.nrows()];
+        let n = self.mid.nrows();
+        let mut stack = [0.0f64; 64];
+        let mut heap = Vec::new();
+        let rows: &mut [f64] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0.0);
+            &mut heap
+        };
         for col in self.mid.column_iter() {
             for (r, &x) in rows.iter_mut().zip(col.iter()) {
                 *r += x;
             }
         }
-        let s = rows.into_iter().fold(0.0, f64::max);
+        let s = rows.iter().copied().fold(0.0, f64::max);
         up(s * inv_one_minus_gamma(self.mid.ncols()))
     }
 
@@ -562,6 +600,31 @@ mod tests {
     use crate::rigor::scalar::iv;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The table holds the floats the interval formulas give, and `γ_k` is what it says:
+    /// `k u/(1 − k u) ≤ γ_k` checked in exact rational arithmetic for small `k` (`u = 2⁻⁵³`:
+    /// `γ_k (2⁵³ − k) ≥ k` with `γ_k` scaled to an integer).
+    #[test]
+    fn gamma_table_is_the_formula() {
+        for k in (0..GAMMA_TABLE + 10).chain([5000, 1 << 40]) {
+            assert_eq!(gamma(k).to_bits(), gamma_of(k).to_bits(), "k = {k}");
+            assert_eq!(
+                inv_one_minus_gamma(k).to_bits(),
+                inv_one_minus_gamma_of(k).to_bits(),
+                "k = {k}"
+            );
+        }
+        for k in 1..200u64 {
+            // γ_k = m·2^e exactly; compare γ_k(2⁵³ − k) with k as 128-bit integers.
+            let g = gamma(k as usize);
+            let e = g.log2().floor() as i32 - 52;
+            let m = (g / 2f64.powi(e)) as u128;
+            assert_eq!(m as f64 * 2f64.powi(e), g);
+            let lhs = m * ((1u128 << 53) - k as u128);
+            let rhs_shift = -e; // γ_k ≥ k/(2⁵³ − k) ⇔ m(2⁵³ − k) ≥ k·2^(−e)
+            assert!(lhs >= (k as u128) << rhs_shift, "k = {k}");
+        }
+    }
 
     fn random_imatrix(rng: &mut ChaCha8Rng, r: usize, c: usize, nonneg: bool) -> IMatrix {
         IMatrix::from_fn(r, c, |_, _| {
