@@ -326,9 +326,11 @@ fn shifted_generator(l: &IMatrix, t: Interval) -> Option<(IMatrix, Interval)> {
             }
         }
     }
+    // Exact zeros (absent or silent edges) are skipped: subtracting `[0, 0]` changes nothing.
+    let zero = |x: Interval| x.inf() == 0.0 && x.sup() == 0.0;
     for i in 0..n {
         let off = (0..n)
-            .filter(|&j| j != i)
+            .filter(|&j| j != i && !zero(lt[(i, j)]))
             .fold(point(0.0), |acc, j| acc - lt[(i, j)]);
         let d = tighten(lt[(i, i)], off);
         lt[(i, i)] = tighten(d, iv(0.0, f64::INFINITY));
@@ -341,6 +343,9 @@ fn shifted_generator(l: &IMatrix, t: Interval) -> Option<(IMatrix, Interval)> {
     }
     let ci = point(c);
     let nmat = IMatrix::from_fn(n, n, |i, j| {
+        if i != j && zero(lt[(i, j)]) {
+            return point(0.0); // t·0, exactly
+        }
         let x = if i == j { ci - lt[(i, i)] } else { -lt[(i, j)] };
         // Both factors are ≥ 0 (c ≥ sup l_ii; off-diagonals ≤ 0), so is the product.
         t * x
@@ -463,7 +468,12 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
         p *= 2.0;
     }
     let pi = point(p);
-    let bmr = MrMatrix::from_imatrix(&div_scalar(a, pi));
+    // (No squaring: dividing by 1 is exact, and skipped.)
+    let bmr = if s == 0 {
+        MrMatrix::from_imatrix(a)
+    } else {
+        MrMatrix::from_imatrix(&div_scalar(a, pi))
+    };
     if !bmr.mid.iter().all(|&x| x >= 0.0) || !bmr.rad.iter().all(|r| r.is_finite()) {
         return None;
     }

@@ -163,6 +163,10 @@ impl MrMatrix {
                     rad[(i, j)] = f64::INFINITY;
                     continue;
                 }
+                if x.inf() == x.sup() {
+                    mid[(i, j)] = x.mid(); // a point: radius 0, exactly
+                    continue;
+                }
                 let m = x.mid();
                 let below = (point(m) - point(x.inf())).sup();
                 let above = (point(x.sup()) - point(m)).sup();
