@@ -41,7 +41,7 @@ use inari::Interval;
 use crate::model::Graph;
 
 use super::chain::segment_part_factors;
-use super::eigen::{float_extremes, sym_eigen};
+use super::eigen::{float_extremes_lower, sym_eigen};
 use nalgebra::DMatrix;
 
 use super::cholesky::{prove_pd_float, prove_pd_shifted};
@@ -476,7 +476,10 @@ pub fn norm_estimate(phi: &NonNegMr) -> f64 {
     let g = c.transpose() * &c;
     let n = g.nrows();
     let rows: Vec<f64> = (0..n * n).map(|k| g[(k / n, k % n)]).collect();
-    float_extremes(&rows, n).1.max(0.0).sqrt()
+    float_extremes_lower(&rows, n, false, true)
+        .1
+        .max(0.0)
+        .sqrt()
 }
 
 /// Float `‖M P‖_F` from the midpoint `M` (a proposal): an upper estimate of
