@@ -13,9 +13,11 @@
 //! of `‖Φ(τ_j, τ_q′)‖ ≤ ε` covers every earlier cell `q ≤ q′` with `τ_j ≤ τ_{q−1} + upper`
 //! (monotonicity: `Φ(t, s) = Φ(t, τ_j) Φ(τ_j, τ_q′) Φ(τ_q′, s)`, the outer factors
 //! contractions on `1⊥`), so the first uncovered cell is proved at `D(q′)` for the latest `q′`
-//! that still covers it. Only the cells whose own settling time is near the worst need a
-//! proof each (on tier2, 347 proofs for 4 × 10⁴ cells). A proof that fails there is replaced
-//! by one for the cell alone from `D(q)` on, which may raise `upper`. The checker's
+//! that still covers it. The cover runs along the search, on the products the search has just
+//! formed, with the running maximum in place of `upper` (smaller, so covering under it covers
+//! under the claim). Only the cells whose own settling time is near the worst need a proof
+//! each (on tier2, a few hundred proofs for 4 × 10⁴ cells). A proof that fails there is
+//! replaced by one per cell from its own `D(q)` on, which may raise `upper`. The checker's
 //! `verify_upper` tests each cell at the last grid point within `upper`, at or after these,
 //! where the true norm is smaller still.
 //!
@@ -94,8 +96,8 @@ pub fn settle_time(
     let n3 = (graph.n() as f64).powi(3) + 2000.0;
     let steps = budget.work / n3;
     let coarse = SettleGrid::new(graph, cum, gain, 1, factors.get())?;
-    let d = search(&coarse, eps, steps, budget.cap)?;
-    let mut best = prove(&coarse, eps, &d, budget)?;
+    let (d, proved) = search(&coarse, eps, steps, budget.cap)?;
+    let mut best = prove(&coarse, eps, (&d, proved), budget)?;
     if best.lower > 0.0 && best.upper > TIGHT * best.lower {
         // About two grid steps separate the ends: cut each hold so that they are ≤ 1 % apart.
         let k = (200.0 * coarse.max_step() / best.lower).ceil();
@@ -107,8 +109,8 @@ pub fn settle_time(
         let cells = (cum.segments() * k) as f64;
         if 3.0 * cells + best.upper / coarse.min_step() * k as f64 <= steps {
             let fine = SettleGrid::new(graph, cum, gain, k, None)?;
-            if let Ok(d) = search(&fine, eps, steps, budget.cap) {
-                if let Ok(t) = prove(&fine, eps, &d, budget) {
+            if let Ok((d, proved)) = search(&fine, eps, steps, budget.cap) {
+                if let Ok(t) = prove(&fine, eps, (&d, proved), budget) {
                     if t.upper < best.upper {
                         best = t;
                     }
@@ -119,20 +121,21 @@ pub fn settle_time(
     Ok(best)
 }
 
-/// `D(q)` for `q = 1 … NK` (index `q − 1`; `None`: not reached before `t_N`), by the float
-/// estimate alone (module doc, "Search"; [`prove`] proves what the claim needs); `Err` beyond
-/// `steps` grid steps.
+/// `D(q)` for `q = 1 … NK` (index `q − 1`; `None`: not reached before `t_N`) by the float
+/// estimate (module doc, "Search"), and the upper end proved for every reached cell by the
+/// cover that runs along ([`Cover`]); `Err` beyond `steps` grid steps.
 fn search(
     grid: &SettleGrid<'_>,
     eps: f64,
     steps: f64,
     cap: usize,
-) -> Result<Vec<Option<usize>>, String> {
+) -> Result<(Vec<Option<usize>>, f64), String> {
     let m = grid.cells();
     let periodic = grid.periodic();
     let target = eps * (1.0 - MARGIN);
     let mut sl = Sliding::new(grid, 1, cap);
     let mut d = Vec::with_capacity(m);
+    let mut cover = Cover::new(grid, eps, steps);
     let mut taken = 0.0;
     // The power iteration's vector, carried from one test to the next (a warm start).
     let n = grid.n();
@@ -144,15 +147,20 @@ fn search(
         }
         sl.move_to(q, sl.hi())?;
         loop {
-            if maybe_below(&sl, &mut v, target) && {
+            let settled = if maybe_below(&sl, &mut v, target) {
                 let phi = sl.product();
                 let slack = slack(&phi);
                 // The Frobenius norm (an upper estimate, O(n²)) spares the O(n³) spectral
                 // estimate where one singular value dominates.
-                norm_estimate_frobenius(&phi) + slack <= target
-                    || norm_estimate(&phi) + slack <= target
-            } {
+                (norm_estimate_frobenius(&phi) + slack <= target
+                    || norm_estimate(&phi) + slack <= target)
+                    .then_some(phi)
+            } else {
+                None
+            };
+            if let Some(phi) = settled {
                 d.push(Some(sl.hi()));
+                cover.settled(q, sl.hi(), phi, &d)?;
                 break;
             }
             if !periodic && sl.hi() >= m {
@@ -184,7 +192,84 @@ fn search(
             }
         }
     }
-    Ok(d)
+    let proved = cover.finish(&d)?;
+    Ok((d, proved))
+}
+
+/// The cover of the upper end (module doc, "Cover"), run along the search: the cells
+/// `first …` are not yet covered; `held` is the product `Φ(τ_j, τ_q′)` of the latest cell
+/// `q′` whose float point `j = D(q′)` covers `first` under the running proposal `upper`
+/// (`τ_j ≤ τ_{first−1} + upper`). When the next cell's point no longer covers `first`, the
+/// held product is proved (`proves_below`), covering `first … q′` at once. The running
+/// `upper` never exceeds the final proposal, so every cell covered under it is covered under
+/// the claim. A proof that fails is replaced by one per cell from its own float point on
+/// ([`prove_alone`]), which may raise `proved`.
+struct Cover<'g, 'c> {
+    grid: &'g SettleGrid<'c>,
+    eps: f64,
+    upper: f64,
+    proved: f64,
+    first: usize,
+    held: Option<(usize, NonNegMr)>,
+    steps: f64,
+    taken: f64,
+}
+
+impl<'g, 'c> Cover<'g, 'c> {
+    fn new(grid: &'g SettleGrid<'c>, eps: f64, steps: f64) -> Self {
+        Cover {
+            grid,
+            eps,
+            upper: 0.0,
+            proved: 0.0,
+            first: 1,
+            held: None,
+            steps,
+            taken: 0.0,
+        }
+    }
+
+    /// Cell `q` settles (in floats) at `j` with product `phi`; `d` holds `D(1 … q)`.
+    fn settled(
+        &mut self,
+        q: usize,
+        j: usize,
+        phi: NonNegMr,
+        d: &[Option<usize>],
+    ) -> Result<(), String> {
+        self.upper = self.upper.max(reach(self.grid, q - 1, j, false));
+        if reach(self.grid, self.first - 1, j, false) > self.upper {
+            self.flush(d)?;
+        }
+        // `q` covers itself (`upper` includes its own reach), hence `first ≤ q` here.
+        self.held = Some((q, phi));
+        Ok(())
+    }
+
+    /// Proves the held product, covering `first …` its cell.
+    fn flush(&mut self, d: &[Option<usize>]) -> Result<(), String> {
+        let Some((last, phi)) = self.held.take() else {
+            return Ok(());
+        };
+        if !proves_below(&phi, self.eps) {
+            for q in self.first..=last {
+                // A cell the float search did not see settle lies at or after the first such
+                // cell, whose strict reach to t_N the claim includes ([`prove`]).
+                let Some(from) = d[q - 1] else { continue };
+                let (j, work) = prove_alone(self.grid, self.eps, q, from, self.steps - self.taken)?;
+                self.taken += work;
+                self.proved = self.proved.max(reach(self.grid, q - 1, j, false));
+            }
+        }
+        self.first = last + 1;
+        Ok(())
+    }
+
+    /// Proves what is held; returns the largest time a fallback proof needed (0 if none).
+    fn finish(mut self, d: &[Option<usize>]) -> Result<f64, String> {
+        self.flush(d)?;
+        Ok(self.proved)
+    }
 }
 
 /// Steps back from a cell's last unsettled point searched for one whose norm is proved above
@@ -276,53 +361,6 @@ fn maybe_below(
     true
 }
 
-/// Proves `upper` for every cell `q` of `d` (`d[q − 1] = D(q)`; module doc, "Cover"): by a proof of
-/// `‖Φ(τ_j, τ_q′)‖ ≤ ε` for some `q′ ≥ q` with `τ_j ≤ τ_{q−1} + upper` (`reach(q − 1, j) ≤
-/// upper`), since `Φ(t, s) = Φ(t, τ_j) Φ(τ_j, τ_q′) Φ(τ_q′, s)` and the outer factors are
-/// contractions on `1⊥`. Each proof is at the float point `D(q′)` of the latest `q′` that
-/// covers the first cell not yet covered, so one proof covers every cell whose own settling
-/// time leaves room; a proof that fails there is replaced by one for `q` alone, from `D(q)`
-/// on, which may raise `upper` (returned). `Err` when a cell cannot be proved within the
-/// work budget.
-fn cover(
-    grid: &SettleGrid<'_>,
-    eps: f64,
-    d: &[usize],
-    mut upper: f64,
-    reach: &impl Fn(usize, usize, bool) -> f64,
-    budget: SettleBudget,
-) -> Result<f64, String> {
-    let cells = d.len();
-    let dq = |q: usize| d[q - 1];
-    let mut sl = Sliding::new(grid, 1, budget.cap);
-    let steps = budget.work / ((grid.n() as f64).powi(3) + 2000.0);
-    let mut taken = 0.0;
-    let mut failed: Option<usize> = None;
-    let mut q = 1;
-    while q <= cells {
-        let mut last = q.max(sl.lo());
-        while last < cells && reach(q - 1, dq(last + 1), false) <= upper {
-            last += 1;
-        }
-        if failed != Some(last) && reach(q - 1, dq(last), false) <= upper {
-            let before = (sl.lo(), sl.hi());
-            sl.move_to(last, dq(last).max(sl.hi()))?;
-            taken += (sl.hi() - before.1 + sl.lo() - before.0) as f64;
-            if reach(q - 1, sl.hi(), false) <= upper && proves_below(&sl.product(), eps) {
-                q = last + 1;
-                continue;
-            }
-            failed = Some(last);
-        }
-        // Cell `q` alone, from its own float point on.
-        let (j, work) = prove_alone(grid, eps, q, dq(q), steps - taken)?;
-        taken += work;
-        upper = upper.max(reach(q - 1, j, false));
-        q += 1;
-    }
-    Ok(upper)
-}
-
 /// The first `j ≥ from` with `‖Φ(τ_j, τ_q)‖ ≤ ε` proved (the product formed afresh, then
 /// one factor at a time), and the grid steps spent; `Err` past the horizon or `steps`.
 fn prove_alone(
@@ -362,32 +400,36 @@ fn prove_alone(
     }
 }
 
+/// The smallest float `u` with `sup τ_to ≤ inf(τ_from + u)` (or, `strict`,
+/// `inf(τ_from + u) > sup τ_to`): the time a claim must allow from the start of cell
+/// `from + 1` to the grid point `to`.
+fn reach(grid: &SettleGrid<'_>, from: usize, to: usize, strict: bool) -> f64 {
+    let (a, b) = (grid.time(from), grid.time(to));
+    let mut u = (b - a).sup().max(0.0);
+    let ok = |u: f64| {
+        let r = (a + point(u)).inf();
+        if strict {
+            r > b.sup()
+        } else {
+            r >= b.sup()
+        }
+    };
+    while !ok(u) {
+        u = next_up(u);
+    }
+    u
+}
+
 /// Proves the ends from `d` (module doc): the upper end for every cell, the lower end at the
 /// cell where it is largest (first of the best four that proves), else 0.
 fn prove(
     grid: &SettleGrid<'_>,
     eps: f64,
-    d: &[Option<usize>],
+    (d, proved): (&[Option<usize>], f64),
     budget: SettleBudget,
 ) -> Result<SettleTime, String> {
     let m = grid.cells();
-    // Smallest float u with sup τ_j ≤ inf(τ_from + u) (or, `strict`, inf(τ_from + u) > sup τ_j).
-    let reach = |from: usize, to: usize, strict: bool| {
-        let (a, b) = (grid.time(from), grid.time(to));
-        let mut u = (b - a).sup().max(0.0);
-        let ok = |u: f64| {
-            let r = (a + point(u)).inf();
-            if strict {
-                r > b.sup()
-            } else {
-                r >= b.sup()
-            }
-        };
-        while !ok(u) {
-            u = next_up(u);
-        }
-        u
-    };
+    let reach = |from: usize, to: usize, strict: bool| reach(grid, from, to, strict);
     let mut upper = 0.0f64;
     for (i, dq) in d.iter().enumerate() {
         let q = i + 1;
@@ -404,9 +446,9 @@ fn prove(
             }
         }
     }
-    // Until here `upper` rests on float estimates: prove that it covers every reached cell.
-    let reached: Vec<usize> = d.iter().map_while(|x| *x).collect();
-    let upper = cover(grid, eps, &reached, upper, &reach, budget)?;
+    // The float proposal, and what the cover proved (at least as large where a proof needed
+    // a later grid point than the float estimate).
+    let upper = upper.max(proved);
     // The lower end: the cells whose last unsettled point lies farthest from their start.
     let mut cands: Vec<(f64, usize, usize)> = d
         .iter()
