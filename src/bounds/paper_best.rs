@@ -323,15 +323,15 @@ impl Flt {
                 }
             }
             None => {
+                // Two ascending runs (the sample times, then the times less `t`) and two ends.
                 let last = times[n] - t;
-                for &ti in &times[..=n] {
-                    if ti <= last {
-                        out.push(ti);
-                    }
-                    if ti - t >= times[0] && ti - t <= last {
-                        out.push(ti - t);
-                    }
-                }
+                out.extend(times[..=n].iter().copied().filter(|&ti| ti <= last));
+                out.extend(
+                    times[..=n]
+                        .iter()
+                        .map(|&ti| ti - t)
+                        .filter(|&x| x >= times[0] && x <= last),
+                );
                 out.push(times[0]);
                 out.push(last);
             }
@@ -826,7 +826,9 @@ impl<'a> Search<'a> {
         );
         let mut cands = std::mem::take(&mut self.cands);
         self.sig.starts(t, &mut cands);
-        cands.sort_unstable_by(f64::total_cmp);
+        // A few sorted runs (`Flt::starts`): the stable sort merges runs in linear time; equal
+        // keys under `total_cmp` are equal bits, so any sort gives these floats in this order.
+        cands.sort_by(f64::total_cmp);
         cands.dedup();
         let mut ex = Extremes::new();
         let kill = Kill { tree, t, floor };
