@@ -81,6 +81,8 @@ pub const EXHAUSTIVE_TREE_LIMIT: usize = 10_000;
 /// Float `μ₁ ≤ ZERO_REL · μ₂` counts as `μ₁ = 0` (no rate).
 const ZERO_REL: f64 = 1e-12;
 
+/// Probe starts remembered as the last to dismiss a node ([`Search::range_bound`]).
+const KILLERS: usize = 4;
 /// Fixed probe starts per period (or horizon); adaptive probes are added by the scans.
 const FIXED_PROBES: usize = 8;
 /// Most adaptive probes kept (oldest replaced first).
@@ -595,6 +597,10 @@ struct Search<'a> {
     fixed_probes: Vec<f64>,
     adaptive: Vec<f64>,
     next_adaptive: usize,
+    /// The probe starts that last dismissed branch-and-bound nodes, most recent first (NaN:
+    /// none yet), tried first by [`Search::range_bound`]: only the order of the probes, never
+    /// the answer.
+    killers: [f64; KILLERS],
     /// Probes added since the fork (replayed in order into the parent, [`Search::absorb`]),
     /// and the counters at the fork.
     added: Vec<f64>,
@@ -657,6 +663,7 @@ impl<'a> Search<'a> {
             fixed_probes,
             adaptive: Vec::with_capacity(ADAPTIVE_PROBES),
             next_adaptive: 0,
+            killers: [f64::NAN; KILLERS],
             added: Vec::new(),
             forked_at: (0, 0),
             scans: 0,
@@ -703,6 +710,17 @@ impl<'a> Search<'a> {
             t.period_extremes = Some((lo, hi));
         }
         t
+    }
+
+    /// Moves `s` to the front of the killers.
+    fn note_killer(&mut self, s: f64) {
+        let at = self
+            .killers
+            .iter()
+            .position(|k| k.to_bits() == s.to_bits())
+            .unwrap_or(KILLERS - 1);
+        self.killers.copy_within(0..at, 1);
+        self.killers[0] = s;
     }
 
     /// True when the work budget is spent.
@@ -775,11 +793,21 @@ impl<'a> Search<'a> {
         if tree.rate(ex.mu1, ex.mu2, ta) <= floor {
             return tree.rate(ex.mu1, ex.mu2, ta);
         }
-        let probes: Vec<f64> = self
-            .adaptive
+        // The probe that last dismissed a node first (neighbouring nodes and trees are often
+        // dismissed by the same start), then the others in order.
+        let killers = self.killers;
+        let is_killer = |s: f64| killers.iter().any(|k| k.to_bits() == s.to_bits());
+        let probes: Vec<f64> = killers
             .iter()
-            .chain(&self.fixed_probes)
             .copied()
+            .filter(|k| !k.is_nan())
+            .chain(
+                self.adaptive
+                    .iter()
+                    .chain(&self.fixed_probes)
+                    .copied()
+                    .filter(|&s| !is_killer(s)),
+            )
             .collect();
         let kill = Kill { tree, t: ta, floor };
         for s in probes {
@@ -789,16 +817,19 @@ impl<'a> Search<'a> {
             self.gramian_at(tree, s, tb, true, false);
             let moved1 = self.push(&mut ex, p, s, true, false, kill);
             if moved1 == Pushed::Killed {
+                self.note_killer(s);
                 return floor;
             }
             self.gramian_at(tree, s, ta, false, true);
             let moved2 = self.push(&mut ex, p, s, false, true, kill);
             if moved2 == Pushed::Killed {
+                self.note_killer(s);
                 return floor;
             }
             if (moved1 == Pushed::Moved || moved2 == Pushed::Moved)
                 && tree.rate(ex.mu1, ex.mu2, ta) <= floor
             {
+                self.note_killer(s);
                 break;
             }
         }
@@ -976,6 +1007,7 @@ impl<'a> Search<'a> {
         for &s in &fork.added {
             self.add_probe(s);
         }
+        self.killers = fork.killers;
         self.evaluations += fork.evaluations - fork.forked_at.0;
         self.scans += fork.scans - fork.forked_at.1;
     }
