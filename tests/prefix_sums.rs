@@ -131,3 +131,88 @@ fn integer_weights_and_times_are_enclosed_to_rounding() {
     let w: Vec<Vec<i64>> = (0..100).map(|i| vec![100 * (i % 3), 200]).collect();
     check("prefix-int", &times, 100 * 100, &w, 1e-14);
 }
+
+/// `cum_bound` (the one-sided float evaluation the PE proofs use) against `cum_at` (interval
+/// arithmetic) and the exact value: on signals with inexact decimal times and weights, a band
+/// or none, periodic or not, both prefix forms, at random floats inside the horizon, on
+/// sample times, before and after it and several periods away. Each end must lie on the
+/// outside of `cum_at`'s (so on the outside of the exact value) and within a few ulps of it.
+#[test]
+fn cum_bound_is_an_end_of_cum_at() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for case in 0..8 {
+        let (periodic, band, float) = (case % 2 == 1, (case / 2) % 2 == 1, case >= 4);
+        let dir = common::temp(&format!("cum-bound-{case}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let n = 300;
+        let mut csv = String::from("t,e1,e2,e3\n");
+        let mut t = 0.0f64;
+        for _ in 0..n {
+            // Three digits after the point: inexact binary64 times and weights.
+            let w: Vec<String> = (0..3)
+                .map(|_| format!("{:.3}", rng.gen_range(0.0..5.0)))
+                .collect();
+            csv += &format!("{t:.3},{}\n", w.join(","));
+            t += rng.gen_range(1..40) as f64 * 0.001;
+        }
+        std::fs::write(dir.join("weights.csv"), csv).unwrap();
+        let extra = if band { "uncertainty = 0.01\n" } else { "" };
+        let toml = format!(
+            "name = \"cb\"\ngain = 1.0\nnodes = 4\nedges = [[\"1\", \"2\"], [\"2\", \"3\"], \
+             [\"3\", \"4\"]]\n[signals]\nfile = \"weights.csv\"\nperiodic = {periodic}\nend = \
+             {t:.3}\n{extra}"
+        );
+        std::fs::write(dir.join("network.toml"), toml).unwrap();
+        let net = load_network(&dir.join("network.toml")).expect("loads");
+        let cum = if float {
+            CumulativeIntegrals::with_float_above(&net.signals, 0)
+        } else {
+            CumulativeIntegrals::new(&net.signals)
+        };
+        let (t0, tn) = (cum.nominal_times[0], cum.nominal_times[n]);
+        let mut xs: Vec<f64> = cum.nominal_times.clone();
+        xs.extend((0..400).map(|_| rng.gen_range(t0 - 3.0 * tn..t0 + 4.0 * tn)));
+        xs.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300]);
+        let (mut enc, mut lo, mut hi) = (vec![inari::Interval::ENTIRE; 3], [0.0; 3], [0.0; 3]);
+        for &x in &xs {
+            for upper in [false, true] {
+                let xi = if x.is_finite() {
+                    inari::Interval::try_from((x, x)).unwrap()
+                } else {
+                    inari::Interval::ENTIRE
+                };
+                cum.cum_at(upper, xi, &mut enc);
+                cum.cum_bound(upper, x, false, &mut lo);
+                cum.cum_bound(upper, x, true, &mut hi);
+                for e in 0..3 {
+                    let c = enc[e];
+                    let msg = format!("case {case}, x = {x}, upper {upper}, edge {e}: {c:?}");
+                    if !c.inf().is_finite() {
+                        assert!(lo[e] == f64::NEG_INFINITY, "{msg}: lower {}", lo[e]);
+                        assert!(hi[e] == f64::INFINITY, "{msg}: upper {}", hi[e]);
+                        continue;
+                    }
+                    // A few ulps of the largest term: `Cum` at the sample, the widening and
+                    // `k·C_N` for the `k` periods wrapped (outward roundings of their sums).
+                    let k = if periodic {
+                        ((x - t0) / (tn - t0)).floor().abs() + 1.0
+                    } else {
+                        1.0
+                    };
+                    let total = cum.cum_sample(upper, n, e).sup();
+                    let slack = 8.0 * f64::EPSILON * (c.mag() + k * total).max(1e-300);
+                    assert!(
+                        lo[e] <= c.inf() && lo[e] >= c.inf() - slack,
+                        "{msg}: {}",
+                        lo[e]
+                    );
+                    assert!(
+                        hi[e] >= c.sup() && hi[e] <= c.sup() + slack,
+                        "{msg}: {}",
+                        hi[e]
+                    );
+                }
+            }
+        }
+    }
+}

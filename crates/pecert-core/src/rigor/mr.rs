@@ -463,8 +463,9 @@ impl NonNegMr {
     /// An enclosure of `{X Y : X ∈ self, Y ∈ rhs}` from one float GEMM (enclosed).
     ///
     /// `C = fl(A_m B_m) ≥ 0`, `r_C = (r_A + r_B + r_A r_B + γ_k)/(1 − γ_k)`,
-    /// `a_C = r_C kη + kη + a_B(1 + r_A)‖A_m‖_∞ + a_A(1 + r_B)‖B_m‖₁ + a_A a_B k` (all in
-    /// interval arithmetic, upper ends).
+    /// `a_C = r_C kη + kη + a_B(1 + r_A)‖A_m‖_∞ + a_A(1 + r_B)‖B_m‖₁ + a_A a_B k` (every
+    /// operand non-negative, every operation rounded up: `φ ≥ 1/(1 − γ_k)` replaces the
+    /// division).
     ///
     /// Proof. With `X = A_m + E`, `|E| ≤ r_A A_m + a_A J`, and `Y = B_m + F` likewise,
     /// `XY − A_mB_m = A_mF + EB_m + EF`, and entrywise
@@ -480,25 +481,22 @@ impl NonNegMr {
         if !(self.is_bounded() && rhs.is_bounded()) || !mid.iter().all(|x| x.is_finite()) {
             return NonNegMr::unbounded(self.mid.nrows(), rhs.mid.ncols());
         }
-        let (ra, rb, aa, ab) = (
-            point(self.rel),
-            point(rhs.rel),
-            point(self.abs),
-            point(rhs.abs),
-        );
-        let g = point(gamma(k));
-        let rel = ((ra + rb + ra * rb + g) / (point(1.0) - g)).sup();
-        let ke = point(k_eta(k));
-        let mut abs = point(rel) * ke + ke;
-        if self.abs > 0.0 || rhs.abs > 0.0 {
+        // The scalar bounds in floats, each operation rounded up (`add_up`, `mul_up`: for
+        // non-negative operands `up(fl(x ∘ y)) ≥ x ∘ y`), with `φ ≥ 1/(1 − γ_k)` from the same
+        // table as `γ_k`: the formula of the doc comment, over-estimated.
+        let (ra, rb, aa, ab) = (self.rel, rhs.rel, self.abs, rhs.abs);
+        let num = add_up(add_up(add_up(ra, rb), mul_up(ra, rb)), gamma(k));
+        let rel = mul_up(num, inv_one_minus_gamma(k));
+        let ke = k_eta(k);
+        let mut abs = add_up(mul_up(rel, ke), ke);
+        if aa > 0.0 || ab > 0.0 {
             let a_inf = self.norm_inf_up();
             let b_one = rhs.norm_one_up();
-            abs = abs
-                + ab * (point(1.0) + ra) * point(a_inf)
-                + aa * (point(1.0) + rb) * point(b_one)
-                + aa * ab * point(k as f64);
+            let t1 = mul_up(mul_up(ab, add_up(1.0, ra)), a_inf);
+            let t2 = mul_up(mul_up(aa, add_up(1.0, rb)), b_one);
+            let t3 = mul_up(mul_up(aa, ab), k as f64);
+            abs = add_up(add_up(add_up(abs, t1), t2), t3);
         }
-        let abs = abs.sup();
         if !(rel.is_finite() && abs.is_finite()) {
             return NonNegMr::unbounded(self.mid.nrows(), rhs.mid.ncols());
         }

@@ -152,33 +152,34 @@ fn fp(x: f64) -> Interval {
 /// of the starts `s`, one float per edge into `out`: for [`Span::Inner`]
 /// `Cum(S.inf + T.inf) − Cum(S.sup)` rounded down and clamped at `≥ 0` (an empty intersection
 /// gives 0), for [`Span::Outer`] `Cum(S.sup + T.sup) − Cum(S.inf)` rounded up (`+∞` when
-/// unbounded), each from two [`CumulativeIntegrals::cum_at`] enclosures — `Cum` is
-/// non-decreasing (periodic signals included: `Cum(x + τ) = Cum(x) + C_N`), so the true
-/// integral of every signal between the two band signals over every window `[t₀, t₀ + T]`,
-/// `t₀ ∈ S`, `T ∈ T_iv`, is at least the first and at most the second. On a single candidate
-/// `S` the lower signal's inner integral and the upper signal's outer one are exactly
-/// [`CumulativeIntegrals::window_integral`]'s two ends.
+/// unbounded), each from the two ends of `Cum` it needs
+/// ([`CumulativeIntegrals::cum_bound`](crate::rigor::window::CumulativeIntegrals::cum_bound),
+/// the ends of [`CumulativeIntegrals::cum_at`](crate::rigor::window::CumulativeIntegrals::cum_at)'s
+/// enclosure up to a few ulps outward) — `Cum` is non-decreasing (periodic signals included:
+/// `Cum(x + τ) = Cum(x) + C_N`), so the true integral of every signal between the two band
+/// signals over every window `[t₀, t₀ + T]`, `t₀ ∈ S`, `T ∈ T_iv`, is at least the first and at
+/// most the second. The difference is rounded exactly in the direction asked ([`sub_dir`]).
 fn window_ends(
     pb: &WindowProblem<'_>,
     s: Interval,
     upper: bool,
     span: Span,
-    cum: &mut [Vec<Interval>; 2],
+    cum: &mut [Vec<f64>; 2],
     out: &mut Vec<f64>,
 ) {
     let m = pb.cum.edges;
     let t = pb.window;
     let [a, b] = cum;
-    a.resize(m, point(0.0));
-    b.resize(m, point(0.0));
+    a.resize(m, 0.0);
+    b.resize(m, 0.0);
     out.clear();
     match span {
         Span::Inner => {
             let end = fp(s.inf()) + fp(t.inf());
-            pb.cum.cum_at(upper, fp(end.inf()), a);
-            pb.cum.cum_at(upper, fp(s.sup()), b);
+            pb.cum.cum_bound(upper, end.inf(), false, a);
+            pb.cum.cum_bound(upper, s.sup(), true, b);
             out.extend(a.iter().zip(b.iter()).map(|(&x, &y)| {
-                let lo = (x - y).inf().max(0.0);
+                let lo = sub_dir(x, y, false).max(0.0);
                 if lo.is_finite() {
                     lo
                 } else {
@@ -188,10 +189,10 @@ fn window_ends(
         }
         Span::Outer => {
             let end = fp(s.sup()) + fp(t.sup());
-            pb.cum.cum_at(upper, fp(end.sup()), a);
-            pb.cum.cum_at(upper, fp(s.inf()), b);
+            pb.cum.cum_bound(upper, end.sup(), true, a);
+            pb.cum.cum_bound(upper, s.inf(), false, b);
             out.extend(a.iter().zip(b.iter()).map(|(&x, &y)| {
-                let hi = (x - y).sup().max(0.0);
+                let hi = sub_dir(x, y, true).max(0.0);
                 if hi.is_finite() {
                     hi
                 } else {
@@ -199,6 +200,27 @@ fn window_ends(
                 }
             }));
         }
+    }
+}
+
+/// `x − y` rounded down (`up = false`) or up, exactly (as interval subtraction): the rounded
+/// difference `d` and its exact error by Knuth's TwoSum (`x − y = d + err`, binary64 round to
+/// nearest, no overflow in the finite case), moved one float when the error points that way.
+/// Not finite in, not finite out (NaN or `±∞`), which the callers map to "unknown".
+fn sub_dir(x: f64, y: f64, up: bool) -> f64 {
+    let d = x - y;
+    if !d.is_finite() {
+        return d;
+    }
+    let yy = -y;
+    let bb = d - x;
+    let err = (x - (d - bb)) + (yy - bb);
+    if up && err > 0.0 {
+        d.next_up()
+    } else if !up && err < 0.0 {
+        d.next_down()
+    } else {
+        d
     }
 }
 
@@ -237,7 +259,7 @@ pub const COVER_GROUP: usize = 8;
 
 /// Reused space of one task: cumulative integrals, window integrals, a gramian, a Cholesky.
 pub struct PeScratch {
-    cum: [Vec<Interval>; 2],
+    cum: [Vec<f64>; 2],
     w: Vec<f64>,
     g: Vec<f64>,
     work: Vec<f64>,

@@ -237,31 +237,22 @@ impl CumulativeIntegrals {
         self.weights.rows()
     }
 
-    /// Encloses `Cum_e(x)` of the band's lower (`upper = false`) or upper signal for every
-    /// true `x ∈ X` (enclosed). On a finite horizon `Cum` is
-    /// extended by constants outside `[t_0, t_N]` (still monotone and `W`-Lipschitz, so the
-    /// widening argument holds); periodic signals wrap. Writes one enclosure per edge into `out`.
-    pub fn cum_at(&self, upper: bool, x: Interval, out: &mut [Interval]) {
-        if x.is_empty() || !x.inf().is_finite() || !x.sup().is_finite() {
-            // No finite time: nothing finite is known (true, and useless).
-            out.iter_mut()
-                .take(self.edges)
-                .for_each(|o| *o = Interval::ENTIRE);
-            return;
-        }
+    /// Where the finite `X` falls (the shared part of [`CumulativeIntegrals::cum_at`] and
+    /// [`CumulativeIntegrals::cum_bound`]): for periodic signals `X` is shifted into
+    /// `[t_0, t_N]` (nominally) in one step, `X − k·τ` (enclosed), then by at most four single
+    /// periods, counting the wraps; `None` when `k` is not an exact small integer (starts so
+    /// far away are answered with `(−∞, ∞)`). Then the segment `j` with `t_j ≤ mid(X) <
+    /// t_{j+1}` (nominally, clamped into range), `X − t_j` (enclosed) and the widening `2Wd`
+    /// (rounded up) for `d`, how far a true `x ∈ X` can be outside the true segment.
+    fn locate(&self, x: Interval) -> Option<Located> {
         let n = self.segments();
         let (t0, tn) = (self.nominal_times[0], self.nominal_times[n]);
         let mut x = x;
         let mut wraps = 0i64;
         if let Some(tau) = self.period {
-            // Shift X into [t_0, t_N] (nominally) in one step, X − k·τ, adding k·C_N. Starts so
-            // far away that k is not an exact small integer are answered with (−∞, ∞).
             let k = ((x.mid() - t0) / (tn - t0)).floor();
             if !(k.abs() <= (1u64 << 40) as f64) {
-                out.iter_mut()
-                    .take(self.edges)
-                    .for_each(|o| *o = Interval::ENTIRE);
-                return;
+                return None;
             }
             x = x - point(k) * tau;
             wraps = k as i64;
@@ -275,22 +266,52 @@ impl CumulativeIntegrals {
                 }
             }
         }
-        // Segment j with t_j ≤ mid(X) < t_{j+1} (nominally), clamped into range.
         let xm = x.mid();
         let j = match self.nominal_times.partition_point(|&t| t <= xm) {
             0 => 0,
             k => (k - 1).min(n - 1),
         };
         let (tj, tj1) = (self.times[j], self.times[j + 1]);
-        // d: how far a true x in X can be outside a true segment [t_j, t_{j+1}].
         let d = (tj.sup() - x.inf()).max(x.sup() - tj1.inf()).max(0.0);
         let widen = if d > 0.0 {
-            let r = (point(2.0 * self.w_max) * point(d)).sup();
-            iv(-r, r)
+            (point(2.0 * self.w_max) * point(d)).sup()
         } else {
-            point(0.0)
+            0.0
         };
-        let off = x - tj;
+        Some(Located {
+            off: x - tj,
+            j,
+            widen,
+            wraps,
+        })
+    }
+
+    /// Encloses `Cum_e(x)` of the band's lower (`upper = false`) or upper signal for every
+    /// true `x ∈ X` (enclosed). On a finite horizon `Cum` is
+    /// extended by constants outside `[t_0, t_N]` (still monotone and `W`-Lipschitz, so the
+    /// widening argument holds); periodic signals wrap. Writes one enclosure per edge into `out`.
+    pub fn cum_at(&self, upper: bool, x: Interval, out: &mut [Interval]) {
+        if x.is_empty() || !x.inf().is_finite() || !x.sup().is_finite() {
+            // No finite time: nothing finite is known (true, and useless).
+            out.iter_mut()
+                .take(self.edges)
+                .for_each(|o| *o = Interval::ENTIRE);
+            return;
+        }
+        let n = self.segments();
+        let Some(Located {
+            off,
+            j,
+            widen,
+            wraps,
+        }) = self.locate(x)
+        else {
+            out.iter_mut()
+                .take(self.edges)
+                .for_each(|o| *o = Interval::ENTIRE);
+            return;
+        };
+        let widen = iv(-widen, widen);
         for (e, o) in out.iter_mut().enumerate().take(self.edges) {
             let w = self.weights.get(j, e);
             let w = point(if upper { w.sup() } else { w.inf() });
@@ -299,6 +320,94 @@ impl CumulativeIntegrals {
                 v = v + point(wraps as f64) * self.cum_sample(upper, n, e);
             }
             *o = v;
+        }
+    }
+
+    /// One end of [`CumulativeIntegrals::cum_at`] at a float `x`: for every edge a float
+    /// `≤ Cum_e(x)` (`above = false`) or `≥ Cum_e(x)` (`above`) of the band's lower
+    /// (`upper = false`) or upper signal; `∓∞` for a non-finite `x` or a far wrap (as
+    /// `cum_at`). The same enclosure argument (segment located at the nominal times, widening
+    /// `2Wd`, `k` wraps of `C_N`), evaluated per edge in floats instead of intervals: each
+    /// operation is rounded to nearest (binary64; `f64::mul_add` a single rounding) and then
+    /// moved one float outward (`next_down`/`next_up`), which bounds the exact result of that
+    /// operation, subnormal and overflowing results included. So this end is at most a few
+    /// ulps looser than `cum_at`'s (never tighter than the truth), at a fraction of the cost;
+    /// it serves the window integrals of the PE proofs and searches ([`crate::rigor::pe`]).
+    pub fn cum_bound(&self, upper: bool, x: f64, above: bool, out: &mut [f64]) {
+        let far = if above {
+            f64::INFINITY
+        } else {
+            f64::NEG_INFINITY
+        };
+        let out = &mut out[..self.edges];
+        if !x.is_finite() {
+            out.fill(far);
+            return;
+        }
+        let Some(Located {
+            off,
+            j,
+            widen,
+            wraps,
+        }) = self.locate(point(x))
+        else {
+            out.fill(far);
+            return;
+        };
+        let (off_lo, off_hi) = (off.inf(), off.sup());
+        // Outward after one rounding to nearest (NaN stays NaN: the callers treat a bound that
+        // is not finite as unknown).
+        let out_by = |v: f64| if above { v.next_up() } else { v.next_down() };
+        let wrap_end = |c: Interval| {
+            // An end of `wraps · C_N` (exact integer times an enclosure).
+            let k = wraps as f64;
+            let c = if (k >= 0.0) == above {
+                c.sup()
+            } else {
+                c.inf()
+            };
+            out_by(k * c)
+        };
+        let table = self.weights.as_ref();
+        for (e, o) in out.iter_mut().enumerate() {
+            let w = if upper {
+                table.hi(j, e)
+            } else {
+                table.lo(j, e)
+            };
+            // w ≥ 0 (validated weights): w·off is least at off's lower end, largest at its upper.
+            let o_end = if (w >= 0.0) == above { off_hi } else { off_lo };
+            let (c, cn) = self.sample_ends(upper, j, e, above);
+            let mut v = out_by(w.mul_add(o_end, c));
+            if widen > 0.0 {
+                v = out_by(if above { v + widen } else { v - widen });
+            }
+            if wraps != 0 {
+                v = out_by(v + wrap_end(cn));
+            }
+            *o = v;
+        }
+    }
+
+    /// The end (`above`: upper, else lower) of [`CumulativeIntegrals::cum_sample`] at sample
+    /// `i`, and the enclosure `C_N` (of the same side) for the wraps.
+    fn sample_ends(&self, upper: bool, i: usize, e: usize, above: bool) -> (f64, Interval) {
+        let n = self.segments();
+        match &self.prefix {
+            Prefix::Sides { lo, hi } => {
+                let t = if upper { hi } else { lo };
+                let c = t[i * self.edges + e];
+                (if above { c.sup() } else { c.inf() }, t[n * self.edges + e])
+            }
+            Prefix::Float { .. } => {
+                let c = self.cum_sample(upper, i, e);
+                let cn = if self.period.is_some() {
+                    self.cum_sample(upper, n, e)
+                } else {
+                    point(0.0)
+                };
+                (if above { c.sup() } else { c.inf() }, cn)
+            }
         }
     }
 
@@ -326,6 +435,18 @@ impl CumulativeIntegrals {
             out[e] = iv(lo, hi);
         }
     }
+}
+
+/// A time located on the sample grid ([`CumulativeIntegrals::locate`]).
+struct Located {
+    /// `X − t_j` (after the wraps), enclosed.
+    off: Interval,
+    /// The segment.
+    j: usize,
+    /// `2Wd ≥ 0`, rounded up: what the true `Cum` may differ from segment `j`'s affine piece.
+    widen: f64,
+    /// Whole periods taken off (`Cum` gains `wraps · C_N`).
+    wraps: i64,
 }
 
 /// `[x, x]` for a finite `x`, the whole line otherwise.
