@@ -441,8 +441,9 @@ impl NonNegMr {
             heap.resize(n, 0.0);
             &mut heap
         };
-        for col in self.mid.column_iter() {
-            for (r, &x) in rows.iter_mut().zip(col.iter()) {
+        // Column-major storage: column after column, each added into the row sums.
+        for col in self.mid.as_slice().chunks_exact(n.max(1)) {
+            for (r, &x) in rows.iter_mut().zip(col) {
                 *r += x;
             }
         }
@@ -454,7 +455,8 @@ impl NonNegMr {
     pub fn norm_one_up(&self) -> f64 {
         let s = self
             .mid
-            .column_iter()
+            .as_slice()
+            .chunks_exact(self.mid.nrows().max(1))
             .map(|c| c.iter().sum::<f64>())
             .fold(0.0, f64::max);
         up(s * inv_one_minus_gamma(self.mid.nrows()))
@@ -477,8 +479,9 @@ impl NonNegMr {
     pub fn mul(&self, rhs: &NonNegMr) -> NonNegMr {
         assert_eq!(self.mid.ncols(), rhs.mid.nrows(), "dimension mismatch");
         let k = self.mid.ncols();
-        let mid = &self.mid * &rhs.mid;
-        if !(self.is_bounded() && rhs.is_bounded()) || !mid.iter().all(|x| x.is_finite()) {
+        let mid = gemm(&self.mid, &rhs.mid);
+        if !(self.is_bounded() && rhs.is_bounded()) || !mid.as_slice().iter().all(|x| x.is_finite())
+        {
             return NonNegMr::unbounded(self.mid.nrows(), rhs.mid.ncols());
         }
         // The scalar bounds in floats, each operation rounded up (`add_up`, `mul_up`: for
@@ -585,6 +588,61 @@ impl NonNegMr {
     }
 }
 
+/// `fl(AB)`, each entry the float sum `Σ_k a_ik b_kj` in ascending `k` (products and sums
+/// rounded to nearest, no fused operations): what the rounding lemmas of this module assume of
+/// a GEMM (any order). A plain loop over the column-major storage: for the `n ≤ 30` matrices of
+/// the settle sweeps and products it is faster than the general `DMatrix` product, whose set-up
+/// costs more than a `4 × 4` product.
+///
+/// # Panics
+/// If the inner dimensions differ.
+pub fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    let (r, k, c) = (a.nrows(), a.ncols(), b.ncols());
+    assert_eq!(k, b.nrows(), "dimension mismatch");
+    if r == k && k == c {
+        // Square and small: the loops unrolled at compile time (the same sums in the same order).
+        let (a, b) = (a.as_slice(), b.as_slice());
+        match r {
+            2 => return gemm_square::<2>(a, b),
+            3 => return gemm_square::<3>(a, b),
+            4 => return gemm_square::<4>(a, b),
+            5 => return gemm_square::<5>(a, b),
+            6 => return gemm_square::<6>(a, b),
+            7 => return gemm_square::<7>(a, b),
+            8 => return gemm_square::<8>(a, b),
+            _ => {}
+        }
+    }
+    let mut out = vec![0.0f64; r * c];
+    if r > 0 {
+        let (a, b) = (a.as_slice(), b.as_slice());
+        for (oj, bj) in out.chunks_exact_mut(r).zip(b.chunks_exact(k.max(1))) {
+            for (ak, &s) in a.chunks_exact(r).zip(bj) {
+                for (o, &x) in oj.iter_mut().zip(ak) {
+                    *o += x * s;
+                }
+            }
+        }
+    }
+    DMatrix::from_vec(r, c, out)
+}
+
+/// [`gemm`] for `N × N` column-major slices, with `N` known at compile time.
+fn gemm_square<const N: usize>(a: &[f64], b: &[f64]) -> DMatrix<f64> {
+    let mut out = vec![0.0f64; N * N];
+    for j in 0..N {
+        let mut col = [0.0f64; N];
+        for k in 0..N {
+            let s = b[j * N + k];
+            for (i, o) in col.iter_mut().enumerate() {
+                *o += a[k * N + i] * s;
+            }
+        }
+        out[j * N..(j + 1) * N].copy_from_slice(&col);
+    }
+    DMatrix::from_vec(N, N, out)
+}
+
 /// The ordered product `F_N ⋯ F_1` of non-negative relative enclosures (the first applied
 /// first), one GEMM per factor (enclosed; [`NonNegMr::mul`]).
 ///
@@ -602,6 +660,52 @@ mod tests {
     use crate::rigor::scalar::iv;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// `gemm` is the float product: against an exact rational product of small-integer
+    /// matrices scaled by powers of two (so every entry and partial sum is exact and the
+    /// float result must equal it), and against nalgebra's product within the rounding lemma
+    /// `|fl(AB) − AB| ≤ γ_k|A||B|` on random reals: empty shapes, the unrolled squares
+    /// `2 … 8` and the general loop up to 31 × 31.
+    #[test]
+    fn gemm_is_the_float_product() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for (r, k, c) in [
+            (0, 3, 2),
+            (3, 0, 2),
+            (2, 3, 0),
+            (1, 1, 1),
+            (4, 4, 4),
+            (3, 7, 5),
+        ]
+        .into_iter()
+        .chain((2..=9).map(|n| (n, n, n)))
+        .chain((0..20).map(|i| (1 + i % 31, 1 + (7 * i) % 31, 1 + (13 * i) % 31)))
+        {
+            let ints = |rows, cols, rng: &mut ChaCha8Rng| {
+                DMatrix::from_fn(rows, cols, |_, _| rng.gen_range(-50i64..50))
+            };
+            let (ai, bi) = (ints(r, k, &mut rng), ints(k, c, &mut rng));
+            let exact = &ai * &bi;
+            let scale = |m: &DMatrix<i64>, f: f64| m.map(|x| x as f64 * f);
+            let g = gemm(&scale(&ai, 0.25), &scale(&bi, 0.5));
+            assert_eq!(g.shape(), (r, c));
+            for (x, e) in g.iter().zip(exact.iter()) {
+                assert_eq!(*x, *e as f64 * 0.125, "{r}x{k}x{c}");
+            }
+            let a = DMatrix::from_fn(r, k, |_, _| rng.gen_range(-1.0..1.0));
+            let b = DMatrix::from_fn(k, c, |_, _| rng.gen_range(-1.0..1.0));
+            let (g, n) = (gemm(&a, &b), &a * &b);
+            let bound = (a.abs() * b.abs()) * (2.0 * gamma(k));
+            for i in 0..r {
+                for j in 0..c {
+                    assert!(
+                        (g[(i, j)] - n[(i, j)]).abs() <= bound[(i, j)],
+                        "{r}x{k}x{c}"
+                    );
+                }
+            }
+        }
+    }
 
     /// The table holds the floats the interval formulas give, and `γ_k` is what it says:
     /// `k u/(1 − k u) ≤ γ_k` checked in exact rational arithmetic for small `k` (`u = 2⁻⁵³`:
