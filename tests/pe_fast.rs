@@ -108,6 +108,11 @@ fn check(dir: &str, window: Option<f64>) {
 #[test]
 fn fast_pe_proofs_match_the_interval_reference_on_the_fixtures() {
     check("paper-4-agents", Some(std::f64::consts::TAU));
+    // Whole numbers of periods and windows just off them: the bounds that hold for every
+    // start (`PeriodEnds`) are taken or beaten by the block bounds, never wrong.
+    check("paper-4-agents", Some(2.0 * std::f64::consts::TAU));
+    check("paper-4-agents", Some(std::f64::consts::TAU * (1.0 + 1e-3)));
+    check("paper-4-agents", Some(std::f64::consts::TAU * (1.0 - 1e-3)));
     check("paper-4-agents", Some(0.5));
     check("switching", None);
     check("finite-log", None);

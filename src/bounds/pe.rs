@@ -152,7 +152,7 @@ const SCAN_WAVE_MAX: usize = 64;
 /// that can beat it and is skipped; otherwise it is split in two, down to single candidates,
 /// where a start that passes the same test against its own gramian skips the eigenvalue
 /// computation. The same value as evaluating every candidate, up to the float Cholesky's
-/// rounding near ties (which the proofs decide anyway).
+/// rounding near ties (which the proofs decide anyway) and [`SCAN_TIE`].
 ///
 /// The running value starts from a few fixed probes (and the candidate `probe`, e.g. the
 /// other side's extreme), and the top-level blocks of [`COVER_BLOCK`] run in waves of fixed,
@@ -257,10 +257,20 @@ fn block_dismissed(
     l: &mut [f64],
 ) -> bool {
     let p = cover.p();
+    // Within SCAN_TIE of the running value counts as not beating it: a tie at rounding level
+    // (every window of a periodic signal whose window is its period has the same gramian, so
+    // every candidate ties) would otherwise split every block down to single candidates.
+    let tie = SCAN_TIE * level.abs();
+    let level = if largest { level + tie } else { level - tie };
     cover
         .gramian_over(range, upper, bounding_span(largest), sc)
         .is_some_and(|g| dismissed(g, l, p, level, largest))
 }
+
+/// Relative margin by which a block of candidates must be able to beat the running extreme
+/// of [`scan`] to be searched: far below the `10⁻⁹` at which the proofs' bounds are refined,
+/// and the `10⁻¹²` at which the search is tested against a full scan.
+const SCAN_TIE: f64 = 1e-13;
 
 /// [`scan`] over `range` from the running value `best` (updated); `false` with `best` at the
 /// candidate when a gramian is not finite.
@@ -432,8 +442,15 @@ fn better(cover: &PeCover<'_>, largest: bool, a: (f64, usize), b: (f64, usize)) 
 /// the steps grow fourfold), the gap is closed by bisection ([`refine`]), so the result is
 /// (nearly) the best bound `proves` accepts. Close to the estimate (exact inputs) the first
 /// accepted step is returned unchanged.
+///
+/// The first step is [`FIRST_STEP`] ulps: a claim closer to the float extreme than the fast
+/// test's radius (the assembly error `γ_{m+2} tr M` and Rump's a-priori Cholesky term, about
+/// `10⁻¹³` relative) is proved, where it is true, only by an interval Cholesky at every
+/// candidate that attains the extreme. On the paper fixture, whose windows are whole periods
+/// and all attain it, the first step of 4 ulps cost 3 090 interval proofs; 256 ulps
+/// (`6·10⁻¹⁴` relative, far below the `10⁻⁹` that [`refine`] aims at) costs none.
 fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
-    let mut delta = est.abs().max(1e-300) * 4.0 * f64::EPSILON;
+    let mut delta = est.abs().max(1e-300) * FIRST_STEP * f64::EPSILON;
     let mut refused = est;
     for _ in 0..60 {
         let x = est + direction * delta;
@@ -453,6 +470,9 @@ fn back_off(est: f64, proves: impl Fn(f64) -> bool, direction: f64) -> f64 {
     }
     end
 }
+
+/// The first step of [`back_off`], in units of `ε|est|` (`ε` the machine epsilon).
+const FIRST_STEP: f64 = 256.0;
 
 /// Relative gap between an accepted and a refused bound below which [`refine`] stops (and
 /// above which it starts).

@@ -161,6 +161,7 @@ fn fp(x: f64) -> Interval {
 /// most the second. The difference is rounded exactly in the direction asked ([`sub_dir`]).
 fn window_ends(
     pb: &WindowProblem<'_>,
+    periods: Option<&PeriodEnds>,
     s: Interval,
     upper: bool,
     span: Span,
@@ -200,6 +201,67 @@ fn window_ends(
                 }
             }));
         }
+    }
+    // Both bounds hold for every start: keep the better one.
+    if let Some(p) = periods {
+        let side = usize::from(upper);
+        match span {
+            Span::Inner => out
+                .iter_mut()
+                .zip(&p.lo[side])
+                .for_each(|(o, &l)| *o = o.max(l)),
+            Span::Outer => out
+                .iter_mut()
+                .zip(&p.hi[side])
+                .for_each(|(o, &h)| *o = o.min(h)),
+        }
+    }
+}
+
+/// Bounds on the window integrals that hold for *every* start, for periodic signals and a
+/// window near a whole number `k ≥ 1` of periods. With the true period `τ = t_N − t_0`,
+/// `Cum(x + τ) = Cum(x) + C_N`, so for every real `t₀` and true `T`
+/// `∫_{t₀}^{t₀+T} w = k C_N + σ` with `σ = ∫_{t₀+kτ}^{t₀+T} w` (signed), and `0 ≤ w ≤ W`
+/// gives `−W (kτ − T)⁺ ≤ σ ≤ W (T − kτ)⁺`. Hence, per edge and side of the band,
+/// `lo = inf(k C_N) − W·sup((kτ − T)⁺)` and `hi = sup(k C_N) + W·sup((T − kτ)⁺)`, in interval
+/// arithmetic over the enclosures of `C_N`, `τ`, `T` (rounded outward). [`window_ends`] takes
+/// the larger lower and the smaller upper bound: over a block of starts the span bounds lose
+/// the mass of the weights over the block, these lose only `W|T − kτ|`, so when the window is
+/// (within rounding) a whole number of periods one test covers every start. The paper's
+/// example is such a case: its window is its period, and every window has the same gramian.
+#[derive(Clone, Debug)]
+pub struct PeriodEnds {
+    /// `lo[side][e]`, `hi[side][e]` (`side` 0 the band's lower signal, 1 its upper one).
+    lo: [Vec<f64>; 2],
+    hi: [Vec<f64>; 2],
+}
+
+impl PeriodEnds {
+    /// The bounds for `pb`, or `None` unless the signals are periodic and `T` is nearest a
+    /// multiple `k ≥ 1` of the period (other `k` would only give bounds the spans beat).
+    pub fn new(pb: &WindowProblem<'_>) -> Option<PeriodEnds> {
+        let cum = pb.cum;
+        let tau = cum.period?;
+        let k = (pb.window.mid() / tau.mid()).round();
+        if !(k >= 1.0 && k <= (1u64 << 40) as f64) {
+            return None;
+        }
+        let d = point(k) * tau - pb.window; // kτ − T
+        let short = d.sup().max(0.0); // ≥ (kτ − T)⁺
+        let long = (-d).sup().max(0.0); // ≥ (T − kτ)⁺
+        let w = point(cum.w_max);
+        let n = cum.segments();
+        let (mut lo, mut hi) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
+        for side in 0..2 {
+            for e in 0..cum.edges {
+                let kc = point(k) * cum.cum_sample(side == 1, n, e);
+                let l = (kc - w * point(short)).inf();
+                let h = (kc + w * point(long)).sup();
+                lo[side].push(if l.is_finite() { l.max(0.0) } else { 0.0 });
+                hi[side].push(if h.is_finite() { h } else { f64::INFINITY });
+            }
+        }
+        Some(PeriodEnds { lo, hi })
     }
 }
 
@@ -314,6 +376,8 @@ pub struct PeCover<'a> {
     /// which the float searches break ties, as before the sort (periodic candidates `t_i` and
     /// `t_i − T` interleaved), so tied extremes keep the witness starts they had.
     pub rank: Vec<usize>,
+    /// Bounds on the window integrals for every start ([`PeriodEnds`]), when they apply.
+    periods: Option<PeriodEnds>,
     /// Nonzeros `(row, r_ae)` of each column `r_e`, and `‖r_e‖²`.
     cols: Vec<Vec<(usize, f64)>>,
     norm2: Vec<f64>,
@@ -353,6 +417,7 @@ impl<'a> PeCover<'a> {
             pb,
             starts,
             rank,
+            periods: PeriodEnds::new(pb),
             cols,
             norm2,
             m,
@@ -422,14 +487,26 @@ impl<'a> PeCover<'a> {
     /// Whether the two sides at some candidate differ by more than rounding (a band of
     /// signals, or wide enclosures): then `M_lo` and `M_hi` are searched separately.
     pub fn is_banded(&self) -> bool {
+        let p = self.periods.as_ref();
+        if let Some(p) = p {
+            // Every candidate's two sides lie between the period bounds (`window_ends`): when
+            // those agree to rounding, so do the sides at every candidate.
+            if p.lo[0]
+                .iter()
+                .zip(&p.hi[1])
+                .all(|(&lo, &hi)| hi - lo <= 1e-12 * lo.abs())
+            {
+                return false;
+            }
+        }
         (0..self.len())
             .into_par_iter()
             .map_init(
                 || (self.scratch(), Vec::with_capacity(self.m)),
                 |(sc, lo), k| {
                     let s = self.starts[k];
-                    window_ends(self.pb, s, false, Span::Inner, &mut sc.cum, lo);
-                    window_ends(self.pb, s, true, Span::Outer, &mut sc.cum, &mut sc.w);
+                    window_ends(self.pb, p, s, false, Span::Inner, &mut sc.cum, lo);
+                    window_ends(self.pb, p, s, true, Span::Outer, &mut sc.cum, &mut sc.w);
                     lo.iter()
                         .zip(&sc.w)
                         .any(|(&lo, &hi)| !(hi - lo <= 1e-12 * hi.abs()))
@@ -454,6 +531,7 @@ impl<'a> PeCover<'a> {
     ) -> Option<&'s [f64]> {
         window_ends(
             self.pb,
+            self.periods.as_ref(),
             self.hull(range),
             upper,
             span,
@@ -528,7 +606,15 @@ impl<'a> PeCover<'a> {
     /// (type doc).
     fn fast_over(&self, range: Range<usize>, x: f64, upper: bool, sc: &mut PeScratch) -> bool {
         let (s, span) = (self.hull(range), Self::own_span(upper));
-        window_ends(self.pb, s, upper, span, &mut sc.cum, &mut sc.w);
+        window_ends(
+            self.pb,
+            self.periods.as_ref(),
+            s,
+            upper,
+            span,
+            &mut sc.cum,
+            &mut sc.w,
+        );
         let rad = self.assembly_error(&sc.w);
         if !rad.is_finite() {
             return false;
