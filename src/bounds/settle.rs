@@ -1,6 +1,6 @@
 //! `settle`: the worst-case settling time `T*(ε) = sup_s min{θ : ‖Φ(s + θ, s)‖ ≤ ε on 1⊥}` of
 //! the disagreement, searched in floating point on the grid of [`crate::rigor::settle`] and
-//! proved there (only its `proves_below`, `verify_lower` and `proves_above` make the claim).
+//! proved there (only its `proves_below` and `verify_lower`'s parts make the claim).
 //!
 //! **Search.** For each start cell `q` the first grid point `D(q)` whose product `Φ(τ_D, τ_q)`
 //! has a float norm estimate (plus the enclosure's radius) below `ε`; `D` is non-decreasing in
@@ -34,7 +34,7 @@ use crate::model::Graph;
 use crate::rigor::mr::NonNegMr;
 use crate::rigor::scalar::point;
 use crate::rigor::settle::{
-    norm_estimate, norm_estimate_frobenius, norm_witness, proves_above, proves_below, verify_lower,
+    lower_by_product, lower_window, norm_estimate, norm_estimate_frobenius, proves_below,
     SettleGrid, Sliding, MAX_SUBSTEPS,
 };
 use crate::rigor::transition::HeldFactors;
@@ -147,13 +147,17 @@ fn search(
         }
         sl.move_to(q, sl.hi())?;
         loop {
-            let settled = if maybe_below(&sl, &mut v, target) {
+            // The power iteration spares an n³ product where n is large; for a few agents the
+            // product is formed first and the power iteration runs on it.
+            let small = n <= DIRECT_TEST_N;
+            let settled = if small || maybe_below(&sl, &mut v, target) {
                 let phi = sl.product();
                 let slack = slack(&phi);
                 // The Frobenius norm (an upper estimate, O(n²)) spares the O(n³) spectral
                 // estimate where one singular value dominates.
                 (norm_estimate_frobenius(&phi) + slack <= target
-                    || norm_estimate(&phi) + slack <= target)
+                    || ((!small || maybe_below_product(&phi.mid, &mut v, target))
+                        && norm_estimate(&phi) + slack <= target))
                     .then_some(phi)
             } else {
                 None
@@ -276,8 +280,13 @@ impl<'g, 'c> Cover<'g, 'c> {
 /// `ε` (the search's margin and slack may leave the last few below it in truth).
 const LOWER_BACK: usize = 32;
 
+/// Up to this many agents the search tests each window on its product directly, without
+/// [`maybe_below`]'s power iteration first (whose six matrix–vector products, with their
+/// vectors allocated, cost more than one `n × n` product there).
+const DIRECT_TEST_N: usize = 8;
+
 /// The largest `j' ≤ j` (at most [`LOWER_BACK`] below it) with `‖Φ(τ_j', τ_q)‖ > ε` proved
-/// by the checker's own test ([`verify_lower`]), or `None`: the product up to `j − LOWER_BACK`
+/// by the checker's own test ([`verify_lower`](crate::rigor::settle::verify_lower)), or `None`: the product up to `j − LOWER_BACK`
 /// once, then one factor at a time.
 fn last_above(
     grid: &SettleGrid<'_>,
@@ -296,16 +305,18 @@ fn last_above(
         if end > from {
             phi = grid.factor(end - 1).mul(&phi);
         }
-        if proves_above(&phi, eps, &norm_witness(&phi)) {
+        // The checker's own test on the product it forms: from the identity, one factor at a
+        // time from `q`, as here (`verify_lower`), so the same floats.
+        if lower_by_product(&phi, eps, (q, end)).is_ok() {
             found = Some(end);
         } else if found.is_some() {
             break;
         }
     }
     let end = found?;
-    // The checker recomputes the product from the factors; confirm with its own test.
+    // And the checker's checks of the window and the span (`verify_lower` before its product).
     let span = (grid.time(end) - grid.time(q)).inf().max(0.0);
-    verify_lower(grid, eps, span, (q, end), cap)
+    lower_window(grid, eps, span, (q, end), cap)
         .ok()
         .map(|_| (q, end))
 }
@@ -323,6 +334,29 @@ fn slack(phi: &crate::rigor::mr::NonNegMr) -> f64 {
 /// on it. True otherwise (the caller then estimates the norm in full). `v` is the warm start.
 fn maybe_below(
     sl: &Sliding<'_, SettleGrid<'_>>,
+    v: &mut nalgebra::DVector<f64>,
+    target: f64,
+) -> bool {
+    power_below(|x, transpose| sl.apply_mid(x, transpose), v, target)
+}
+
+/// [`maybe_below`] on a product already formed (its float midpoint `m`).
+fn maybe_below_product(
+    m: &nalgebra::DMatrix<f64>,
+    v: &mut nalgebra::DVector<f64>,
+    target: f64,
+) -> bool {
+    power_below(
+        |x, transpose| if transpose { m.tr_mul(x) } else { m * x },
+        v,
+        target,
+    )
+}
+
+/// The power iteration of [`maybe_below`], with `apply(x, false) = Mx` and
+/// `apply(x, true) = Mᵀx`.
+fn power_below(
+    apply: impl Fn(&nalgebra::DVector<f64>, bool) -> nalgebra::DVector<f64>,
     v: &mut nalgebra::DVector<f64>,
     target: f64,
 ) -> bool {
@@ -347,7 +381,7 @@ fn maybe_below(
         *v /= norm;
         // Centred too: the float product's column sums are 1 only to rounding, and the
         // part of `Mv` along 1 that this leaks would dominate below ‖M‖ ≈ 1e-16.
-        let mut w = sl.apply_mid(v, false);
+        let mut w = apply(v, false);
         centre(&mut w);
         let r = w.norm_squared();
         if r > target * target {
@@ -356,7 +390,7 @@ fn maybe_below(
         if !(r > 0.0) {
             return true;
         }
-        *v = sl.apply_mid(&(w / r.sqrt()), true);
+        *v = apply(&(w / r.sqrt()), true);
     }
     true
 }

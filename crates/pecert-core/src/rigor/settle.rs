@@ -560,6 +560,24 @@ pub fn verify_lower(
     (start, end): (usize, usize),
     max_steps: usize,
 ) -> Result<(), String> {
+    lower_window(grid, eps, lower, (start, end), max_steps)?;
+    let mut phi = NonNegMr::identity(grid.n());
+    for q in start..end {
+        phi = grid.factor(q).mul(&phi);
+    }
+    lower_by_product(&phi, eps, (start, end))
+}
+
+/// The checks of [`verify_lower`] before its product: `0 < eps < 1`, `lower ≥ 0`, `(start,
+/// end)` a window of the grid of at most `max_steps` steps, and `inf(τ_end − τ_start) ≥
+/// lower`.
+pub fn lower_window(
+    grid: &SettleGrid<'_>,
+    eps: f64,
+    lower: f64,
+    (start, end): (usize, usize),
+    max_steps: usize,
+) -> Result<(), String> {
     if !(eps > 0.0 && eps < 1.0) || !(lower >= 0.0) {
         return Err("needs 0 < eps < 1 and a time ≥ 0".into());
     }
@@ -581,12 +599,21 @@ pub fn verify_lower(
             "τ_{end} − τ_{start} ≥ {span:e} does not reach the lower time {lower:e}"
         ));
     }
-    let mut phi = NonNegMr::identity(grid.n());
-    for q in start..end {
-        phi = grid.factor(q).mul(&phi);
-    }
-    let z = norm_witness(&phi);
-    if proves_above(&phi, eps, &z) {
+    Ok(())
+}
+
+/// The last step of [`verify_lower`]: `‖Φ(τ_end, τ_start)‖ > eps` on `1⊥` for `phi`, the
+/// product `F_{end−1} ⋯ F_start` formed from the identity one factor at a time, as
+/// `verify_lower` forms it ([`proves_above`] with the vector of [`norm_witness`]). For a
+/// caller that has just formed that product in the same way (the same floats, hence the same
+/// answer) and passed [`lower_window`].
+pub fn lower_by_product(
+    phi: &NonNegMr,
+    eps: f64,
+    (start, end): (usize, usize),
+) -> Result<(), String> {
+    let z = norm_witness(phi);
+    if proves_above(phi, eps, &z) {
         Ok(())
     } else {
         Err(format!("‖Φ(τ_{end}, τ_{start})‖ > ε on 1⊥ is not proved"))
