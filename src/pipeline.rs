@@ -352,19 +352,15 @@ struct Analysed {
     settle: Vec<(f64, Result<SettleTime, String>)>,
 }
 
-/// `lambda`, PE and the paper's rate for the window (or the best default window), then only
-/// the work of the bounds asked for: no transition without a transition-based bound, no
-/// settling time without `settle`.
-fn analyse(
+/// The PE analysis and the paper's formula for the window asked for, or the best of the
+/// default windows; with where the window came from.
+fn choose_analysis(
     net: &Network,
     cum: &CumulativeIntegrals,
     tree: &[usize],
     window: Option<(Interval, &'static str)>,
-    bounds: &BoundSet,
-    settle_eps: &[Decimal],
-    limits: &WorkLimits,
-) -> Result<Analysed, InputError> {
-    let (analysis, window_source) = match window {
+) -> Result<(PaperAnalysis, &'static str), InputError> {
+    Ok(match window {
         Some((w, src)) => (paper_analysis(net, cum, tree, w), src),
         None => {
             let best = default_windows(net)
@@ -381,34 +377,64 @@ fn analyse(
             };
             (best, src)
         }
-    };
+    })
+}
+
+/// `lambda`, PE and the paper's rate for the window (or the best default window), then only
+/// the work of the bounds asked for: no transition without a transition-based bound, no
+/// settling time without `settle`.
+fn analyse(
+    net: &Network,
+    cum: &CumulativeIntegrals,
+    tree: &[usize],
+    window: Option<(Interval, &'static str)>,
+    bounds: &BoundSet,
+    settle_eps: &[Decimal],
+    limits: &WorkLimits,
+) -> Result<Analysed, InputError> {
     // Only the work of the bounds asked for: no transition without a transition-based bound,
     // no paper_best search without paper_best, no Lyapunov SDP without lyapunov.
     // The held factors of every segment once (when they fit), for the transitions
-    // and the settling times.
+    // and the settling times: they need neither the PE analysis nor the window, so they are
+    // formed beside the PE analysis, and the settling times (which need only them) run beside
+    // the analysis and the transitions (each part deterministic on its own).
     let want_settle = bounds.contains(BoundName::Settle);
-    let factors = if bounds.needs_transitions() || want_settle {
-        stage("held factors", || {
-            HeldFactors::new(&net.graph, cum, net.gain.enclosure)
-        })
-    } else {
-        HeldFactors::none()
-    };
-    let transitions = if bounds.needs_transitions() {
-        stage("transitions", || {
-            transition_rates(net, cum, &analysis, &factors)
-        })
-    } else {
-        TransitionRates::default()
-    };
-    let settle = if want_settle {
-        // Each ε as the largest binary64 not above its decimal: a claim for it
-        // holds for the decimal.
-        let eps: Vec<f64> = settle_eps.iter().map(|d| d.enclosure.inf()).collect();
-        stage("settle", || settle_claims(net, cum, &factors, &eps, limits))
-    } else {
-        Vec::new()
-    };
+    let (pe, factors) = rayon::join(
+        || choose_analysis(net, cum, tree, window),
+        || {
+            if bounds.needs_transitions() || want_settle {
+                stage("held factors", || {
+                    HeldFactors::new(&net.graph, cum, net.gain.enclosure)
+                })
+            } else {
+                HeldFactors::none()
+            }
+        },
+    );
+    let (pe, settle) = rayon::join(
+        || {
+            let (analysis, window_source) = pe?;
+            let transitions = if bounds.needs_transitions() {
+                stage("transitions", || {
+                    transition_rates(net, cum, &analysis, &factors)
+                })
+            } else {
+                TransitionRates::default()
+            };
+            Ok::<_, InputError>((analysis, window_source, transitions))
+        },
+        || {
+            if want_settle {
+                // Each ε as the largest binary64 not above its decimal: a claim for it
+                // holds for the decimal.
+                let eps: Vec<f64> = settle_eps.iter().map(|d| d.enclosure.inf()).collect();
+                stage("settle", || settle_claims(net, cum, &factors, &eps, limits))
+            } else {
+                Vec::new()
+            }
+        },
+    );
+    let (analysis, window_source, transitions) = pe?;
     Ok(Analysed {
         analysis,
         window_source,
