@@ -223,9 +223,9 @@ impl MrMatrix {
         let bm_abs = rhs.mid.abs();
         let s = bm_abs.zip_map(&rhs.rad, |b, r| up(r + up(g * b)));
         let v = bm_abs.zip_map(&rhs.rad, |b, r| up(b + r));
-        let mid = &self.mid * &rhs.mid;
-        let p1 = &am_abs * &s;
-        let p2 = &self.rad * &v;
+        let mid = gemm(&self.mid, &rhs.mid);
+        let p1 = gemm(&am_abs, &s);
+        let p2 = gemm(&self.rad, &v);
         let (ke, ke2) = (k_eta(k), k_eta(2 * k));
         let mut rad = p1.zip_map(&p2, |a, b| up(up(up(up(a + b) + ke2) * phi) + ke));
         sanitize(&mid, &mut rad);
@@ -479,7 +479,17 @@ impl NonNegMr {
     pub fn mul(&self, rhs: &NonNegMr) -> NonNegMr {
         assert_eq!(self.mid.ncols(), rhs.mid.nrows(), "dimension mismatch");
         let k = self.mid.ncols();
-        let mid = gemm(&self.mid, &rhs.mid);
+        // Small squares: the product and the two float sums the norms need in one pass.
+        let (mid, sums) = match (self.mid.nrows() == k && rhs.mid.ncols() == k, k) {
+            (true, 2) => mul_small::<2>(&self.mid, &rhs.mid),
+            (true, 3) => mul_small::<3>(&self.mid, &rhs.mid),
+            (true, 4) => mul_small::<4>(&self.mid, &rhs.mid),
+            (true, 5) => mul_small::<5>(&self.mid, &rhs.mid),
+            (true, 6) => mul_small::<6>(&self.mid, &rhs.mid),
+            (true, 7) => mul_small::<7>(&self.mid, &rhs.mid),
+            (true, 8) => mul_small::<8>(&self.mid, &rhs.mid),
+            _ => (gemm(&self.mid, &rhs.mid), None),
+        };
         if !(self.is_bounded() && rhs.is_bounded()) || !mid.as_slice().iter().all(|x| x.is_finite())
         {
             return NonNegMr::unbounded(self.mid.nrows(), rhs.mid.ncols());
@@ -493,8 +503,14 @@ impl NonNegMr {
         let ke = k_eta(k);
         let mut abs = add_up(mul_up(rel, ke), ke);
         if aa > 0.0 || ab > 0.0 {
-            let a_inf = self.norm_inf_up();
-            let b_one = rhs.norm_one_up();
+            let (a_inf, b_one) = match sums {
+                // The floats `norm_inf_up` and `norm_one_up` compute (the same sums).
+                Some((sa, sb)) => (
+                    up(sa * inv_one_minus_gamma(k)),
+                    up(sb * inv_one_minus_gamma(k)),
+                ),
+                None => (self.norm_inf_up(), rhs.norm_one_up()),
+            };
             let t1 = mul_up(mul_up(ab, add_up(1.0, ra)), a_inf);
             let t2 = mul_up(mul_up(aa, add_up(1.0, rb)), b_one);
             let t3 = mul_up(mul_up(aa, ab), k as f64);
@@ -588,11 +604,11 @@ impl NonNegMr {
     }
 }
 
-/// `fl(AB)`, each entry the float sum `Σ_k a_ik b_kj` in ascending `k` (products and sums
-/// rounded to nearest, no fused operations): what the rounding lemmas of this module assume of
-/// a GEMM (any order). A plain loop over the column-major storage: for the `n ≤ 30` matrices of
-/// the settle sweeps and products it is faster than the general `DMatrix` product, whose set-up
-/// costs more than a `4 × 4` product.
+/// `fl(AB)`: for square `n ≤ 8` each entry the float sum `Σ_k a_ik b_kj` in ascending `k`,
+/// the loops unrolled at compile time (faster there than the general `DMatrix` product,
+/// whose set-up costs more than a `4 × 4` product: the settle sweeps of the paper fixture form
+/// about 70 000 of them); otherwise nalgebra's product (faster from `n ≈ 10` on). The rounding
+/// lemmas of this module hold for any order of the sums, fused or not.
 ///
 /// # Panics
 /// If the inner dimensions differ.
@@ -600,7 +616,6 @@ pub fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     let (r, k, c) = (a.nrows(), a.ncols(), b.ncols());
     assert_eq!(k, b.nrows(), "dimension mismatch");
     if r == k && k == c {
-        // Square and small: the loops unrolled at compile time (the same sums in the same order).
         let (a, b) = (a.as_slice(), b.as_slice());
         match r {
             2 => return gemm_square::<2>(a, b),
@@ -613,23 +628,45 @@ pub fn gemm(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
             _ => {}
         }
     }
-    let mut out = vec![0.0f64; r * c];
-    if r > 0 {
-        let (a, b) = (a.as_slice(), b.as_slice());
-        for (oj, bj) in out.chunks_exact_mut(r).zip(b.chunks_exact(k.max(1))) {
-            for (ak, &s) in a.chunks_exact(r).zip(bj) {
-                for (o, &x) in oj.iter_mut().zip(ak) {
-                    *o += x * s;
-                }
+    a * b
+}
+
+/// [`gemm`] of two `N × N` matrices, with the largest float row sum of `a` and column sum of
+/// `b` as [`NonNegMr::norm_inf_up`] and [`NonNegMr::norm_one_up`] sum them (in the same
+/// order, so the same floats).
+fn mul_small<const N: usize>(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> (DMatrix<f64>, Option<(f64, f64)>) {
+    let (a, b) = (a.as_slice(), b.as_slice());
+    let mut out = Vec::with_capacity(N * N);
+    let mut rows = [0.0f64; N];
+    let mut col_max = 0.0f64;
+    for j in 0..N {
+        let mut col = [0.0f64; N];
+        let mut col_sum = 0.0;
+        for k in 0..N {
+            let s = b[j * N + k];
+            col_sum += s;
+            for (i, o) in col.iter_mut().enumerate() {
+                *o += a[k * N + i] * s;
             }
         }
+        col_max = col_max.max(col_sum);
+        out.extend_from_slice(&col);
     }
-    DMatrix::from_vec(r, c, out)
+    for col in a.chunks_exact(N) {
+        for (r, &x) in rows.iter_mut().zip(col) {
+            *r += x;
+        }
+    }
+    let row_max = rows.iter().copied().fold(0.0, f64::max);
+    (DMatrix::from_vec(N, N, out), Some((row_max, col_max)))
 }
 
 /// [`gemm`] for `N × N` column-major slices, with `N` known at compile time.
 fn gemm_square<const N: usize>(a: &[f64], b: &[f64]) -> DMatrix<f64> {
-    let mut out = vec![0.0f64; N * N];
+    let mut out = Vec::with_capacity(N * N);
     for j in 0..N {
         let mut col = [0.0f64; N];
         for k in 0..N {
@@ -638,7 +675,7 @@ fn gemm_square<const N: usize>(a: &[f64], b: &[f64]) -> DMatrix<f64> {
                 *o += a[k * N + i] * s;
             }
         }
-        out[j * N..(j + 1) * N].copy_from_slice(&col);
+        out.extend_from_slice(&col);
     }
     DMatrix::from_vec(N, N, out)
 }
@@ -665,7 +702,7 @@ mod tests {
     /// matrices scaled by powers of two (so every entry and partial sum is exact and the
     /// float result must equal it), and against nalgebra's product within the rounding lemma
     /// `|fl(AB) − AB| ≤ γ_k|A||B|` on random reals: empty shapes, the unrolled squares
-    /// `2 … 8` and the general loop up to 31 × 31.
+    /// `2 … 8` and nalgebra's product for the other shapes up to 31 × 31.
     #[test]
     fn gemm_is_the_float_product() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -704,6 +741,38 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// The fused small kernel of `NonNegMr::mul` gives the floats of the general path: the
+    /// product of `gemm` and the sums of `norm_inf_up`, `norm_one_up`, bit for bit.
+    #[test]
+    fn small_products_are_the_general_ones() {
+        fn check<const N: usize>(rng: &mut ChaCha8Rng) {
+            let m = |rng: &mut ChaCha8Rng| DMatrix::from_fn(N, N, |_, _| rng.gen_range(0.0..1.0));
+            let (a, b) = (m(rng), m(rng));
+            let (mid, sums) = mul_small::<N>(&a, &b);
+            let (sa, sb) = sums.unwrap();
+            assert_eq!(mid, gemm(&a, &b), "N = {N}");
+            let point = |mid| NonNegMr {
+                mid,
+                rel: 0.0,
+                abs: 0.0,
+            };
+            let (x, y) = (point(a), point(b));
+            let phi = inv_one_minus_gamma(N);
+            assert_eq!(up(sa * phi).to_bits(), x.norm_inf_up().to_bits(), "N = {N}");
+            assert_eq!(up(sb * phi).to_bits(), y.norm_one_up().to_bits(), "N = {N}");
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..20 {
+            check::<2>(&mut rng);
+            check::<3>(&mut rng);
+            check::<4>(&mut rng);
+            check::<5>(&mut rng);
+            check::<6>(&mut rng);
+            check::<7>(&mut rng);
+            check::<8>(&mut rng);
         }
     }
 
