@@ -486,7 +486,31 @@ pub fn norm_estimate(phi: &NonNegMr) -> f64 {
 /// [`norm_estimate`]'s `‖M P‖₂` at `O(n²)` instead of `O(n³)`, and nearly equal to it when one
 /// singular value dominates (long products).
 pub fn norm_estimate_frobenius(phi: &NonNegMr) -> f64 {
-    centred_mid(phi).iter().map(|x| x * x).sum::<f64>().sqrt()
+    // The entries of `centred_mid` in its order (column-major), without forming it: the row
+    // means as it sums them (columns in order), then the squares column by column.
+    let (m, n) = (phi.mid.as_slice(), phi.mid.nrows());
+    let mut stack = [0.0f64; 32];
+    let mut heap = Vec::new();
+    let means: &mut [f64] = if n <= stack.len() {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, 0.0);
+        &mut heap
+    };
+    for col in m.chunks_exact(n.max(1)) {
+        for (r, &x) in means.iter_mut().zip(col) {
+            *r += x;
+        }
+    }
+    means.iter_mut().for_each(|r| *r /= n as f64);
+    let mut sum = 0.0;
+    for col in m.chunks_exact(n.max(1)) {
+        for (&r, &x) in means.iter().zip(col) {
+            let d = x - r;
+            sum += d * d;
+        }
+    }
+    sum.sqrt()
 }
 
 /// A float vector `z` (coordinates of `1⊥`) nearly attaining `‖Φ‖₂` on `1⊥`, for
@@ -760,6 +784,25 @@ mod tests {
                 proves_below_direct(&phi, eps),
                 expect,
                 "r = {rel}, a = {abs}, ε = {eps}"
+            );
+        }
+    }
+
+    /// The allocation-free Frobenius estimate is the norm of `centred_mid`, bit for bit.
+    #[test]
+    fn frobenius_estimate_is_the_centred_norm() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for n in [1, 2, 4, 7, 30, 40] {
+            let phi = NonNegMr {
+                mid: DMatrix::from_fn(n, n, |_, _| rng.gen_range(0.0..1.0)),
+                rel: 0.0,
+                abs: 0.0,
+            };
+            let direct = centred_mid(&phi).iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert_eq!(
+                norm_estimate_frobenius(&phi).to_bits(),
+                direct.to_bits(),
+                "n = {n}"
             );
         }
     }
