@@ -344,6 +344,8 @@ impl Flt {
 /// One spanning tree, ready for float gramians.
 struct TreeF {
     edges: Vec<usize>,
+    /// A hash of `edges`: the tree's part of a [`ProbeKey`].
+    id: u64,
     p: usize,
     /// Nonzeros `(row, ±1)` of each graph edge's column `r_e`.
     cols: Vec<Vec<(usize, f64)>>,
@@ -587,6 +589,88 @@ impl Ord for Node {
 /// The search state. `sig` and `windows` are shared (read only), so a clone is a cheap fork
 /// with its own work buffers and probes ([`Search::local_search`] evaluates swaps on forks in
 /// parallel).
+/// A probe: (tree id, start bits, window index, `λ_min` side).
+type ProbeKey = (u64, u64, usize, bool);
+
+/// What the float tests have shown of one probe's extreme eigenvalue `λ` ([`Search::probe`]):
+/// `λ > lo` and `λ < hi` (a float Cholesky test passed or failed at that level), or `λ`
+/// itself. Only steers the search (which the proof of the winner does not rely on); the same
+/// answers as testing again, up to the float tests' rounding at their levels.
+#[derive(Clone, Copy, Debug)]
+struct Known {
+    lo: f64,
+    hi: f64,
+    exact: Option<f64>,
+}
+
+impl Known {
+    const NONE: Known = Known {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+        exact: None,
+    };
+
+    /// Would the running value's test pass: `λ_min > level` (`min`), `λ_max < level`?
+    fn clear_of(&self, level: f64, min: bool) -> bool {
+        if min {
+            self.lo >= level
+        } else {
+            self.hi <= level
+        }
+    }
+
+    /// Is `λ` surely beyond `level`: `λ_min < level` (`min`), `λ_max > level`?
+    fn beyond(&self, level: f64, min: bool) -> bool {
+        if min {
+            self.hi <= level
+        } else {
+            self.lo >= level
+        }
+    }
+}
+
+/// Most probes remembered ([`Probes`]); past it the table starts afresh (24 bytes of key and
+/// 24 of knowledge each: about 50 MB at the cap).
+const MAX_KNOWN_PROBES: usize = 1 << 20;
+
+/// The probes' knowledge for one search; a fork starts with none (cloning it per neighbour
+/// would cost more than it saves).
+#[derive(Default)]
+struct Probes(std::collections::HashMap<ProbeKey, Known>);
+
+impl Clone for Probes {
+    fn clone(&self) -> Self {
+        Probes::default()
+    }
+}
+
+impl Probes {
+    fn get(&self, key: ProbeKey) -> Known {
+        self.0.get(&key).copied().unwrap_or(Known::NONE)
+    }
+
+    fn entry(&mut self, key: ProbeKey) -> &mut Known {
+        if self.0.len() >= MAX_KNOWN_PROBES {
+            self.0.clear();
+        }
+        self.0.entry(key).or_insert(Known::NONE)
+    }
+
+    /// The test of side `min` at `level` passed (`pd`) or failed.
+    fn learn(&mut self, key: ProbeKey, level: f64, min: bool, pd: bool) {
+        let k = self.entry(key);
+        // λ_min side: pass ⇒ λ > level, fail ⇒ λ ≤ level; λ_max side: pass ⇒ λ < level.
+        match (min, pd) {
+            (true, true) | (false, false) => k.lo = k.lo.max(level),
+            (true, false) | (false, true) => k.hi = k.hi.min(level),
+        }
+    }
+
+    fn exact(&mut self, key: ProbeKey, v: f64) {
+        self.entry(key).exact = Some(v);
+    }
+}
+
 #[derive(Clone)]
 struct Search<'a> {
     net: &'a Network,
@@ -601,6 +685,9 @@ struct Search<'a> {
     /// none yet), tried first by [`Search::range_bound`]: only the order of the probes, never
     /// the answer.
     killers: [f64; KILLERS],
+    /// What the probes of [`Search::range_bound`] have shown of `λ_min(M(s, T_j))` and
+    /// `λ_max(M(s, T_j))` ([`Probes`]; not carried into forks).
+    probes: Probes,
     /// Probes added since the fork (replayed in order into the parent, [`Search::absorb`]),
     /// and the counters at the fork.
     added: Vec<f64>,
@@ -664,6 +751,7 @@ impl<'a> Search<'a> {
             adaptive: Vec::with_capacity(ADAPTIVE_PROBES),
             next_adaptive: 0,
             killers: [f64::NAN; KILLERS],
+            probes: Probes::default(),
             added: Vec::new(),
             forked_at: (0, 0),
             scans: 0,
@@ -693,8 +781,15 @@ impl<'a> Search<'a> {
             .collect();
         let le: Vec<f64> = coords.le.iter().flatten().map(|&x| x as f64).collect();
         let (lmin, lmax) = float_extremes(&le, p);
+        let id = {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            edges.hash(&mut h);
+            h.finish()
+        };
         let mut t = TreeF {
             edges,
+            id,
             p,
             cols,
             c1: 2.0 * self.k * lmin,
@@ -780,11 +875,86 @@ impl<'a> Search<'a> {
         )
     }
 
+    /// One probe of [`Search::range_bound`]: `λ_min(M(s, T_j))` taken into `ex.mu1` (`lo`) or
+    /// `λ_max(M(s, T_j))` into `ex.mu2`, as [`Extremes::push`] takes them (the running value's
+    /// Cholesky test, then the kill level's, then the eigenvalue), but answered from what
+    /// earlier probes of the same tree, start and window showed when that decides it
+    /// ([`Probes`]): neighbouring nodes share their end windows, so about half the probes of a
+    /// search repeat one (measured on tier2: 297 314 distinct of 563 135).
+    fn probe(
+        &mut self,
+        tree: &TreeF,
+        ex: &mut Extremes,
+        s: f64,
+        j: usize,
+        lo: bool,
+        kill: Kill,
+    ) -> Pushed {
+        let key = (tree.id, s.to_bits(), j, lo);
+        let (level, kill_at) = if lo {
+            (ex.mu1, kill.tree.mu1_kill(ex.mu2, kill.t, kill.floor))
+        } else {
+            (ex.mu2, kill.tree.mu2_kill(ex.mu1, kill.t, kill.floor))
+        };
+        let k = self.probes.get(key);
+        let known = match k.exact {
+            Some(v) => Some(v),
+            None if k.clear_of(level, lo) => return Pushed::Same,
+            None if kill_at.is_finite() && k.beyond(kill_at, lo) => return Pushed::Killed,
+            None => None,
+        };
+        let v = match known {
+            Some(v) => v,
+            None => {
+                let t = self.windows[j];
+                self.gramian_at(tree, s, t, lo, !lo);
+                let same = !self.sig.banded();
+                let m = if lo || same { &self.mat } else { &self.mat_hi };
+                let p = tree.p;
+                if shifted_pd(m, p, level, !lo, &mut self.chol) {
+                    self.probes.learn(key, level, lo, true);
+                    return Pushed::Same;
+                }
+                self.probes.learn(key, level, lo, false);
+                if kill_at.is_finite() {
+                    let pd = shifted_pd(m, p, kill_at, !lo, &mut self.chol);
+                    self.probes.learn(key, kill_at, lo, pd);
+                    if !pd {
+                        return Pushed::Killed;
+                    }
+                }
+                let (a, b) = float_extremes_lower(m, p, lo, !lo);
+                let v = if lo { a } else { b };
+                self.probes.exact(key, v);
+                v
+            }
+        };
+        // The decisions of `Extremes::push` for a known eigenvalue.
+        let (beyond_level, beyond_kill) = if lo {
+            (v < level, v < kill_at)
+        } else {
+            (v > level, v > kill_at)
+        };
+        if !beyond_level {
+            Pushed::Same
+        } else if kill_at.is_finite() && beyond_kill {
+            Pushed::Killed
+        } else {
+            if lo {
+                ex.mu1 = v;
+                ex.arg1 = s;
+            } else {
+                ex.mu2 = v;
+                ex.arg2 = s;
+            }
+            Pushed::Moved
+        }
+    }
+
     /// Upper bound on the float rate of `tree` for every window `a..=b` (module doc); stops
     /// early once it is at most `floor`.
     fn range_bound(&mut self, tree: &TreeF, a: usize, b: usize, floor: f64) -> f64 {
         let (ta, tb) = (self.windows[a], self.windows[b]);
-        let p = tree.p;
         let mut ex = Extremes::new();
         if let (Some(tau), Some((lo, hi))) = (self.sig.period, tree.period_extremes) {
             ex.mu1 = tb / tau * lo;
@@ -814,14 +984,12 @@ impl<'a> Search<'a> {
             if !self.sig.in_domain(s, tb) {
                 continue;
             }
-            self.gramian_at(tree, s, tb, true, false);
-            let moved1 = self.push(&mut ex, p, s, true, false, kill);
+            let moved1 = self.probe(tree, &mut ex, s, b, true, kill);
             if moved1 == Pushed::Killed {
                 self.note_killer(s);
                 return floor;
             }
-            self.gramian_at(tree, s, ta, false, true);
-            let moved2 = self.push(&mut ex, p, s, false, true, kill);
+            let moved2 = self.probe(tree, &mut ex, s, a, false, kill);
             if moved2 == Pushed::Killed {
                 self.note_killer(s);
                 return floor;
