@@ -510,3 +510,90 @@ fn prove(
         below,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::load_network;
+
+    /// The paper fixture's held factors, gain and integrals.
+    fn paper() -> (crate::model::Network, CumulativeIntegrals) {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let net = load_network(&root.join("fixtures/paper-4-agents/network.toml")).unwrap();
+        let cum = CumulativeIntegrals::new(&net.signals);
+        (net, cum)
+    }
+
+    /// The float norm of `Φ` on `1⊥` (an independent check: nalgebra's SVD of the midpoint
+    /// between centring projections).
+    fn float_norm(phi: &NonNegMr) -> f64 {
+        let n = phi.rows();
+        let p =
+            nalgebra::DMatrix::from_fn(n, n, |i, j| f64::from(u8::from(i == j)) - 1.0 / n as f64);
+        (&p * &phi.mid * &p).singular_values().max()
+    }
+
+    /// `prove_alone` returns the first grid point from `from` on whose product is proved
+    /// below `ε`, and counts one step per factor; its product is below `ε` in floats too, and
+    /// the point before it is not proved.
+    #[test]
+    fn prove_alone_is_the_first_proved_point() {
+        let (net, cum) = paper();
+        let grid = SettleGrid::new(&net.graph, &cum, net.gain.enclosure, 1, None).unwrap();
+        let eps = 0.1;
+        for q in [1, 7, 500] {
+            let (j, taken) = prove_alone(&grid, eps, q, q + 1, 1e9).unwrap();
+            assert_eq!(taken, (j - q) as f64, "q = {q}");
+            let mut phi = NonNegMr::identity(grid.n());
+            let mut prev = None;
+            for k in q..j {
+                prev = Some(phi.clone());
+                phi = grid.factor(k).mul(&phi);
+            }
+            assert!(proves_below(&phi, eps), "q = {q}, j = {j}");
+            assert!(float_norm(&phi) <= eps, "q = {q}");
+            if j > q + 1 {
+                assert!(
+                    !proves_below(&prev.unwrap(), eps),
+                    "q = {q}: {j} is not the first"
+                );
+            }
+            // Past the work limit: refused, naming it.
+            let e = prove_alone(&grid, eps, q, q + 1, 3.0).unwrap_err();
+            assert!(e.contains("settle_work"), "{e}");
+        }
+    }
+
+    /// A cover proof that fails (here: the product handed over is the identity, whose norm on
+    /// `1⊥` is 1) falls back to one proof per cell from the cell's own float point, and the
+    /// time it reports is the largest reach of those proofs.
+    #[test]
+    fn a_failed_cover_proof_falls_back_to_each_cell() {
+        let (net, cum) = paper();
+        let grid = SettleGrid::new(&net.graph, &cum, net.gain.enclosure, 1, None).unwrap();
+        let eps = 0.1;
+        let (d, _) = search(&grid, eps, 1e9, 1 << 20).unwrap();
+        let cells = 40;
+        let mut cover = Cover::new(&grid, eps, 1e9);
+        let identity = NonNegMr::identity(grid.n());
+        for q in 1..=cells {
+            cover
+                .settled(q, d[q - 1].unwrap(), identity.clone(), &d[..q])
+                .unwrap();
+        }
+        let proved = cover.finish(&d[..cells]).unwrap();
+        let expected = (1..=cells)
+            .map(|q| {
+                let (j, _) = prove_alone(&grid, eps, q, d[q - 1].unwrap(), 1e9).unwrap();
+                reach(&grid, q - 1, j, false)
+            })
+            .fold(0.0f64, f64::max);
+        assert!(proved > 0.0, "the fallback ran");
+        assert_eq!(proved, expected);
+        // And it is no less than what the float points themselves reach.
+        let float = (1..=cells)
+            .map(|q| reach(&grid, q - 1, d[q - 1].unwrap(), false))
+            .fold(0.0f64, f64::max);
+        assert!(proved >= float);
+    }
+}
