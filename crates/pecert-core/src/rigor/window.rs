@@ -368,7 +368,7 @@ impl CumulativeIntegrals {
             };
             out_by(k * c)
         };
-        let table = self.weights.as_ref();
+        let (table, n) = (self.weights.as_ref(), self.segments());
         for (e, o) in out.iter_mut().enumerate() {
             let w = if upper {
                 table.hi(j, e)
@@ -377,36 +377,42 @@ impl CumulativeIntegrals {
             };
             // w ≥ 0 (validated weights): w·off is least at off's lower end, largest at its upper.
             let o_end = if (w >= 0.0) == above { off_hi } else { off_lo };
-            let (c, cn) = self.sample_ends(upper, j, e, above);
+            let c = self.sample_end(upper, j, e, above);
             let mut v = out_by(w.mul_add(o_end, c));
             if widen > 0.0 {
                 v = out_by(if above { v + widen } else { v - widen });
             }
             if wraps != 0 {
-                v = out_by(v + wrap_end(cn));
+                v = out_by(v + wrap_end(self.cum_sample(upper, n, e)));
             }
             *o = v;
         }
     }
 
-    /// The end (`above`: upper, else lower) of [`CumulativeIntegrals::cum_sample`] at sample
-    /// `i`, and the enclosure `C_N` (of the same side) for the wraps.
-    fn sample_ends(&self, upper: bool, i: usize, e: usize, above: bool) -> (f64, Interval) {
-        let n = self.segments();
+    /// An end (`above`: upper, else lower) of [`CumulativeIntegrals::cum_sample`] at sample
+    /// `i`: the stored end for interval sums; for the float form `S ∓ E` rounded to nearest
+    /// and moved one float outward (no interval operation).
+    fn sample_end(&self, upper: bool, i: usize, e: usize, above: bool) -> f64 {
+        let k = i * self.edges + e;
         match &self.prefix {
             Prefix::Sides { lo, hi } => {
-                let t = if upper { hi } else { lo };
-                let c = t[i * self.edges + e];
-                (if above { c.sup() } else { c.inf() }, t[n * self.edges + e])
-            }
-            Prefix::Float { .. } => {
-                let c = self.cum_sample(upper, i, e);
-                let cn = if self.period.is_some() {
-                    self.cum_sample(upper, n, e)
+                let c = if upper { hi[k] } else { lo[k] };
+                if above {
+                    c.sup()
                 } else {
-                    point(0.0)
-                };
-                (if above { c.sup() } else { c.inf() }, cn)
+                    c.inf()
+                }
+            }
+            Prefix::Float { s, err } => {
+                if i == 0 {
+                    return 0.0;
+                }
+                let r = err[((i - 1) / BLOCK) * self.edges + e];
+                if above {
+                    (s[k] + r).next_up()
+                } else {
+                    (s[k] - r).next_down()
+                }
             }
         }
     }
