@@ -796,8 +796,9 @@ pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
         1
     };
     // The segment range [a, b) (unwrapped, indices modulo N) that may overlap the window
-    // anchored at sample i, or None when that window leaves a finite horizon.
-    let range = |i: usize, at_start: bool| -> Option<(i64, i64)> {
+    // anchored at sample i, or None when that window leaves a finite horizon. Both ends are
+    // non-decreasing in i, so each search starts from the previous end (`from`), galloping.
+    let range = |i: usize, at_start: bool, from: i64| -> Option<(i64, i64)> {
         if at_start {
             // Segments j ≥ i with t_j < t_i + T (possibly).
             let end = cum.times[i] + pb.window;
@@ -812,7 +813,7 @@ pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
             } else {
                 n as i64
             };
-            let b = first_true(i as i64 + 1, hi, |k| time(k).inf() >= end.sup());
+            let b = gallop((i as i64 + 1).max(from), hi, |k| time(k).inf() >= end.sup());
             Some((i as i64, b))
         } else {
             // Segments j < i with t_{j+1} > t_i − T (possibly).
@@ -827,7 +828,9 @@ pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
             } else {
                 0
             };
-            let a = first_true(lo, i as i64 - 1, |k| time(k + 1).sup() > start.inf());
+            let a = gallop(lo.max(from), i as i64 - 1, |k| {
+                time(k + 1).sup() > start.inf()
+            });
             Some((a, i as i64))
         }
     };
@@ -836,8 +839,10 @@ pub fn silent_window(pb: &WindowProblem<'_>) -> Option<SilentWindow> {
     // first in the order (i, at_start first).
     let first = |at_start: bool| -> Option<(usize, Vec<bool>)> {
         let mut counts = SlidingCounts::new(pb);
+        let mut from = i64::MIN;
         (0..n).find_map(|i| {
-            let (a, b) = range(i, at_start)?;
+            let (a, b) = range(i, at_start, from)?;
+            from = if at_start { b } else { a };
             counts.slide_to(a, b);
             counts.deficient().map(|act| (i, act))
         })
@@ -958,6 +963,24 @@ impl<'a> SlidingCounts<'a> {
 
 /// The first `k` in `[lo, hi]` with `pred(k)` for a monotone predicate (false … true);
 /// `hi` if none below it.
+/// [`first_true`] by galloping from `lo`: `lo`, `lo + 1`, `lo + 3`, … until `pred` holds,
+/// then bisection in the last gap; the same answer for a monotone `pred`, in `O(log d)`
+/// tests for an answer `d` past `lo` (so `O(1)` amortised along a sliding range).
+fn gallop(lo: i64, hi: i64, pred: impl Fn(i64) -> bool) -> i64 {
+    let (mut prev, mut probe, mut step) = (lo, lo, 1i64);
+    loop {
+        if probe >= hi {
+            return first_true(prev, hi, &pred);
+        }
+        if pred(probe) {
+            return first_true(prev, probe, &pred);
+        }
+        prev = probe + 1;
+        probe = probe.saturating_add(step);
+        step = step.saturating_mul(2);
+    }
+}
+
 fn first_true(mut lo: i64, mut hi: i64, pred: impl Fn(i64) -> bool) -> i64 {
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
