@@ -10,6 +10,19 @@ use rand::{Rng, SeedableRng};
 
 use crate::common;
 
+/// Writes `toml` as `dir/network.toml` (its signals already in `dir`), loads it and returns
+/// its cumulative integrals, in the float prefix form whenever the weights allow (`float`)
+/// or the default one.
+fn integrals(dir: &std::path::Path, toml: &str, float: bool) -> CumulativeIntegrals {
+    std::fs::write(dir.join("network.toml"), toml).unwrap();
+    let net = load_network(&dir.join("network.toml")).expect("loads");
+    if float {
+        CumulativeIntegrals::with_float_above(&net.signals, 0)
+    } else {
+        CumulativeIntegrals::new(&net.signals)
+    }
+}
+
 /// Checks every sample's enclosure of both sides: it must meet the exact value's one-ulp
 /// enclosure, and be at most `rel` times the edge's whole integral wide.
 fn check(tag: &str, times: &[i64], end: i64, w: &[Vec<i64>], rel: f64) {
@@ -49,13 +62,7 @@ fn check_form(tag: &str, times: &[i64], end: i64, w: &[Vec<i64>], rel: f64, floa
         edges.join(", "),
         dec(end)
     );
-    std::fs::write(dir.join("network.toml"), toml).unwrap();
-    let net = load_network(&dir.join("network.toml")).expect("loads");
-    let cum = if float {
-        CumulativeIntegrals::with_float_above(&net.signals, 0)
-    } else {
-        CumulativeIntegrals::new(&net.signals)
-    };
+    let cum = integrals(&dir, &toml, float);
     assert_eq!(cum.float_form(), float);
     // exact[i][e] = Σ_{k<i} w_k h_k in units of 10⁻⁴.
     let mut exact = vec![vec![0i128; m]];
@@ -162,13 +169,7 @@ fn cum_bound_is_an_end_of_cum_at() {
              [\"3\", \"4\"]]\n[signals]\nfile = \"weights.csv\"\nperiodic = {periodic}\nend = \
              {t:.3}\n{extra}"
         );
-        std::fs::write(dir.join("network.toml"), toml).unwrap();
-        let net = load_network(&dir.join("network.toml")).expect("loads");
-        let cum = if float {
-            CumulativeIntegrals::with_float_above(&net.signals, 0)
-        } else {
-            CumulativeIntegrals::new(&net.signals)
-        };
+        let cum = integrals(&dir, &toml, float);
         let (t0, tn) = (cum.nominal_times[0], cum.nominal_times[n]);
         let mut xs: Vec<f64> = cum.nominal_times.clone();
         xs.extend((0..400).map(|_| rng.gen_range(t0 - 3.0 * tn..t0 + 4.0 * tn)));

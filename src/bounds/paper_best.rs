@@ -629,9 +629,11 @@ impl Known {
     }
 }
 
-/// Most probes remembered ([`Probes`]); past it the table starts afresh (24 bytes of key and
-/// 24 of knowledge each: about 50 MB at the cap).
-const MAX_KNOWN_PROBES: usize = 1 << 20;
+/// Most probes one search remembers ([`Probes`]); past it the table starts afresh. An entry
+/// is 64 bytes (32 of key, 32 of knowledge), so a full table is about 9 MB with the hash
+/// table's own overhead, once per search running (a batch of the local search judges up to
+/// 16 neighbours at once). On tier2 this cap was as fast as one of 2²⁰.
+const MAX_KNOWN_PROBES: usize = 1 << 16;
 
 /// The probes' knowledge for one search; a fork starts with none (cloning it per neighbour
 /// would cost more than it saves).

@@ -280,14 +280,15 @@ impl<'g, 'c> Cover<'g, 'c> {
 /// `ε` (the search's margin and slack may leave the last few below it in truth).
 const LOWER_BACK: usize = 32;
 
-/// Up to this many agents the search tests each window on its product directly, without
-/// [`maybe_below`]'s power iteration first (whose six matrix–vector products, with their
-/// vectors allocated, cost more than one `n × n` product there).
+/// Up to this many agents the search forms each window's product first and runs the power
+/// iteration on it ([`maybe_below_product`]), rather than [`maybe_below`]'s six
+/// matrix–vector products through the sliding window, which cost more than one `n × n`
+/// product there.
 const DIRECT_TEST_N: usize = 8;
 
 /// The largest `j' ≤ j` (at most [`LOWER_BACK`] below it) with `‖Φ(τ_j', τ_q)‖ > ε` proved
-/// by the checker's own test ([`verify_lower`](crate::rigor::settle::verify_lower)), or `None`: the product up to `j − LOWER_BACK`
-/// once, then one factor at a time.
+/// by the checker's own test ([`verify_lower`](crate::rigor::settle::verify_lower)), or
+/// `None`: the product up to `j − LOWER_BACK` once, then one factor at a time.
 fn last_above(
     grid: &SettleGrid<'_>,
     eps: f64,

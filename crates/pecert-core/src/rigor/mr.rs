@@ -432,22 +432,7 @@ impl NonNegMr {
     /// term), so `s ≤ ŝ/(1 − γ_k)`; rounding is monotone, so the largest float sum times that
     /// factor, rounded up, bounds every row.
     pub fn norm_inf_up(&self) -> f64 {
-        let n = self.mid.nrows();
-        let mut stack = [0.0f64; 64];
-        let mut heap = Vec::new();
-        let rows: &mut [f64] = if n <= stack.len() {
-            &mut stack[..n]
-        } else {
-            heap.resize(n, 0.0);
-            &mut heap
-        };
-        // Column-major storage: column after column, each added into the row sums.
-        for col in self.mid.as_slice().chunks_exact(n.max(1)) {
-            for (r, &x) in rows.iter_mut().zip(col) {
-                *r += x;
-            }
-        }
-        let s = rows.iter().copied().fold(0.0, f64::max);
+        let s = row_sums(&self.mid, |rows| rows.iter().copied().fold(0.0, f64::max));
         up(s * inv_one_minus_gamma(self.mid.ncols()))
     }
 
@@ -638,30 +623,34 @@ fn mul_small<const N: usize>(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
 ) -> (DMatrix<f64>, Option<(f64, f64)>) {
-    let (a, b) = (a.as_slice(), b.as_slice());
-    let mut out = Vec::with_capacity(N * N);
-    let mut rows = [0.0f64; N];
-    let mut col_max = 0.0f64;
-    for j in 0..N {
-        let mut col = [0.0f64; N];
-        let mut col_sum = 0.0;
-        for k in 0..N {
-            let s = b[j * N + k];
-            col_sum += s;
-            for (i, o) in col.iter_mut().enumerate() {
-                *o += a[k * N + i] * s;
-            }
-        }
-        col_max = col_max.max(col_sum);
-        out.extend_from_slice(&col);
-    }
-    for col in a.chunks_exact(N) {
+    let mid = gemm_square::<N>(a.as_slice(), b.as_slice());
+    let col_max = b
+        .as_slice()
+        .chunks_exact(N)
+        .map(|c| c.iter().sum::<f64>())
+        .fold(0.0, f64::max);
+    let row_max = row_sums(a, |rows| rows.iter().copied().fold(0.0, f64::max));
+    (mid, Some((row_max, col_max)))
+}
+
+/// `f` of the float row sums of `m` (each summed over the columns in order, as the norms of
+/// this module and the settle estimates take them), in a buffer on the stack up to 64 rows.
+pub fn row_sums<R>(m: &DMatrix<f64>, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    let n = m.nrows();
+    let mut stack = [0.0f64; 64];
+    let mut heap = Vec::new();
+    let rows: &mut [f64] = if n <= stack.len() {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, 0.0);
+        &mut heap
+    };
+    for col in m.as_slice().chunks_exact(n.max(1)) {
         for (r, &x) in rows.iter_mut().zip(col) {
             *r += x;
         }
     }
-    let row_max = rows.iter().copied().fold(0.0, f64::max);
-    (DMatrix::from_vec(N, N, out), Some((row_max, col_max)))
+    f(rows)
 }
 
 /// [`gemm`] for `N × N` column-major slices, with `N` known at compile time.

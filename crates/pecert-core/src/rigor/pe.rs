@@ -160,14 +160,14 @@ fn fp(x: f64) -> Interval {
 /// signals over every window `[t₀, t₀ + T]`, `t₀ ∈ S`, `T ∈ T_iv`, is at least the first and at
 /// most the second. The difference is rounded exactly in the direction asked ([`sub_dir`]).
 fn window_ends(
-    pb: &WindowProblem<'_>,
-    periods: Option<&PeriodEnds>,
+    cover: &PeCover<'_>,
     s: Interval,
     upper: bool,
     span: Span,
     cum: &mut [Vec<f64>; 2],
     out: &mut Vec<f64>,
 ) {
+    let pb = cover.pb;
     let m = pb.cum.edges;
     let t = pb.window;
     let [a, b] = cum;
@@ -203,7 +203,7 @@ fn window_ends(
         }
     }
     // Both bounds hold for every start: keep the better one.
-    if let Some(p) = periods {
+    if let Some(p) = &cover.periods {
         let side = usize::from(upper);
         match span {
             Span::Inner => out
@@ -487,8 +487,7 @@ impl<'a> PeCover<'a> {
     /// Whether the two sides at some candidate differ by more than rounding (a band of
     /// signals, or wide enclosures): then `M_lo` and `M_hi` are searched separately.
     pub fn is_banded(&self) -> bool {
-        let p = self.periods.as_ref();
-        if let Some(p) = p {
+        if let Some(p) = &self.periods {
             // Every candidate's two sides lie between the period bounds (`window_ends`): when
             // those agree to rounding, so do the sides at every candidate.
             if p.lo[0]
@@ -505,8 +504,8 @@ impl<'a> PeCover<'a> {
                 || (self.scratch(), Vec::with_capacity(self.m)),
                 |(sc, lo), k| {
                     let s = self.starts[k];
-                    window_ends(self.pb, p, s, false, Span::Inner, &mut sc.cum, lo);
-                    window_ends(self.pb, p, s, true, Span::Outer, &mut sc.cum, &mut sc.w);
+                    window_ends(self, s, false, Span::Inner, &mut sc.cum, lo);
+                    window_ends(self, s, true, Span::Outer, &mut sc.cum, &mut sc.w);
                     lo.iter()
                         .zip(&sc.w)
                         .any(|(&lo, &hi)| !(hi - lo <= 1e-12 * hi.abs()))
@@ -529,15 +528,7 @@ impl<'a> PeCover<'a> {
         span: Span,
         sc: &'s mut PeScratch,
     ) -> Option<&'s [f64]> {
-        window_ends(
-            self.pb,
-            self.periods.as_ref(),
-            self.hull(range),
-            upper,
-            span,
-            &mut sc.cum,
-            &mut sc.w,
-        );
+        window_ends(self, self.hull(range), upper, span, &mut sc.cum, &mut sc.w);
         if sc.w.iter().any(|x| !x.is_finite()) {
             return None;
         }
@@ -606,15 +597,7 @@ impl<'a> PeCover<'a> {
     /// (type doc).
     fn fast_over(&self, range: Range<usize>, x: f64, upper: bool, sc: &mut PeScratch) -> bool {
         let (s, span) = (self.hull(range), Self::own_span(upper));
-        window_ends(
-            self.pb,
-            self.periods.as_ref(),
-            s,
-            upper,
-            span,
-            &mut sc.cum,
-            &mut sc.w,
-        );
+        window_ends(self, s, upper, span, &mut sc.cum, &mut sc.w);
         let rad = self.assembly_error(&sc.w);
         if !rad.is_finite() {
             return false;

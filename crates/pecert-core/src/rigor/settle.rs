@@ -488,29 +488,18 @@ pub fn norm_estimate(phi: &NonNegMr) -> f64 {
 pub fn norm_estimate_frobenius(phi: &NonNegMr) -> f64 {
     // The entries of `centred_mid` in its order (column-major), without forming it: the row
     // means as it sums them (columns in order), then the squares column by column.
-    let (m, n) = (phi.mid.as_slice(), phi.mid.nrows());
-    let mut stack = [0.0f64; 32];
-    let mut heap = Vec::new();
-    let means: &mut [f64] = if n <= stack.len() {
-        &mut stack[..n]
-    } else {
-        heap.resize(n, 0.0);
-        &mut heap
-    };
-    for col in m.chunks_exact(n.max(1)) {
-        for (r, &x) in means.iter_mut().zip(col) {
-            *r += x;
+    let n = phi.mid.nrows();
+    crate::rigor::mr::row_sums(&phi.mid, |means| {
+        means.iter_mut().for_each(|r| *r /= n as f64);
+        let mut sum = 0.0;
+        for col in phi.mid.as_slice().chunks_exact(n.max(1)) {
+            for (&r, &x) in means.iter().zip(col) {
+                let d = x - r;
+                sum += d * d;
+            }
         }
-    }
-    means.iter_mut().for_each(|r| *r /= n as f64);
-    let mut sum = 0.0;
-    for col in m.chunks_exact(n.max(1)) {
-        for (&r, &x) in means.iter().zip(col) {
-            let d = x - r;
-            sum += d * d;
-        }
-    }
-    sum.sqrt()
+        sum.sqrt()
+    })
 }
 
 /// A float vector `z` (coordinates of `1⊥`) nearly attaining `‖Φ‖₂` on `1⊥`, for
