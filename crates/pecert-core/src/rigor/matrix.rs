@@ -6,7 +6,7 @@
 use inari::Interval;
 use nalgebra::DMatrix;
 
-use super::scalar::point;
+use super::scalar::{point, sub_dir};
 
 /// A dense `rows × cols` interval matrix, row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -144,16 +144,19 @@ impl IMatrix {
     }
 
     /// Upper bound on `‖A‖_∞ = max_i Σ_j |a_ij|` over the set (enclosed, rounded up).
-    /// `+∞` when an entry is unbounded.
+    /// `+∞` when an entry is unbounded. Each partial sum is rounded up exactly as an interval
+    /// sum's upper end is ([`sub_dir`]: the float sum moved up one float when its TwoSum
+    /// error is positive), without switching the rounding mode per entry.
     pub fn norm_inf_upper(&self) -> f64 {
         (0..self.rows)
             .map(|i| {
-                (0..self.cols).try_fold(point(0.0), |s, j| {
+                (0..self.cols).try_fold(0.0f64, |s, j| {
                     let m = self[(i, j)].mag();
-                    m.is_finite().then(|| s + point(m))
+                    m.is_finite()
+                        .then(|| if m == 0.0 { s } else { sub_dir(s, -m, true) })
                 })
             })
-            .map(|row| row.map_or(f64::INFINITY, |s| s.sup()))
+            .map(|row| row.unwrap_or(f64::INFINITY))
             .fold(0.0, f64::max)
     }
 

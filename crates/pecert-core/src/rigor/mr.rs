@@ -39,7 +39,7 @@ use inari::Interval;
 use nalgebra::DMatrix;
 
 use super::matrix::IMatrix;
-use super::scalar::point;
+use super::scalar::{point, sub_dir};
 
 /// The unit roundoff `u = 2⁻⁵³` of binary64.
 pub const U: f64 = f64::EPSILON / 2.0;
@@ -168,8 +168,9 @@ impl MrMatrix {
                     continue;
                 }
                 let m = x.mid();
-                let below = (point(m) - point(x.inf())).sup();
-                let above = (point(x.sup()) - point(m)).sup();
+                // The differences rounded up, as interval subtraction would ([`sub_dir`]).
+                let below = sub_dir(m, x.inf(), true);
+                let above = sub_dir(x.sup(), m, true);
                 mid[(i, j)] = m;
                 rad[(i, j)] = below.max(above).max(0.0);
             }
@@ -363,19 +364,25 @@ impl NonNegMr {
     /// `r + k·a` least for `k` columns (products add both up; in a row summing to about 1,
     /// `r` costs `r` and `a` costs `k·a` — long products of held factors tend to `11ᵀ/k`,
     /// whose entries `1/k` then carry `r/k + a`), the
-    /// absolute `a = max_ij (rad_ij − r·mid_ij)` (interval arithmetic, upper end, `≥ 0`), so
+    /// absolute `a = max_ij (rad_ij − r·mid_ij)` (each difference one fused multiply–add,
+    /// the maximum then rounded up to the next float, and `≥ 0`), so
     /// `rad ≤ r·mid + a` entrywise. Unbounded when some midpoint is negative or not finite.
     pub fn from_mr(x: &MrMatrix) -> Self {
         let (rows, cols) = (x.rows(), x.cols());
-        if x.mid
+        // Every midpoint in [0, ∞) and every radius finite (NaN fails both), without branches.
+        let valid = x
+            .mid
+            .as_slice()
             .iter()
-            .zip(x.rad.iter())
-            .any(|(&m, &r)| !(m >= 0.0 && m.is_finite() && r.is_finite()))
-        {
+            .zip(x.rad.as_slice())
+            .fold(true, |ok, (&m, &r)| {
+                ok & (m >= 0.0) & (m < f64::INFINITY) & (r.abs() < f64::INFINITY)
+            });
+        if !valid {
             return NonNegMr::unbounded(rows, cols);
         }
         // The float excess max(rad − r·mid) for r = 0 and r = 2^k ε (k = 0 … 14), in one
-        // pass (a proposal: the chosen split is then bounded in interval arithmetic).
+        // pass (a proposal: the chosen split's absolute part is then bounded rigorously).
         let trials: [f64; 16] = std::array::from_fn(|k| {
             if k == 0 {
                 0.0
@@ -384,7 +391,7 @@ impl NonNegMr {
             }
         });
         let mut excess = [0.0f64; 16];
-        for (&m, &d) in x.mid.iter().zip(x.rad.iter()) {
+        for (&m, &d) in x.mid.as_slice().iter().zip(x.rad.as_slice()) {
             for (ex, &r) in excess.iter_mut().zip(&trials) {
                 *ex = ex.max(d - r * m);
             }
@@ -398,12 +405,16 @@ impl NonNegMr {
             }
         }
         let rel = best.1;
+        // `d − r·m` in one fused multiply–add: the exact value rounded once, so the next
+        // float above bounds it (`up`; finite operands, so no NaN).
         let abs = x
             .mid
+            .as_slice()
             .iter()
-            .zip(x.rad.iter())
-            .map(|(&m, &d)| (point(d) - point(rel) * point(m)).sup())
-            .fold(0.0f64, f64::max);
+            .zip(x.rad.as_slice())
+            .map(|(&m, &d)| (-rel).mul_add(m, d))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let abs = up(abs).max(0.0);
         NonNegMr {
             mid: x.mid.clone(),
             rel,

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use super::cholesky::{prove_pd_shifted, prove_positive_definite, PdFailure};
 use super::eigen::{extreme_vector, rayleigh, VectorSolver};
 use super::matrix::IMatrix;
-use super::scalar::point;
+use super::scalar::{point, sub_dir};
 use super::window::CumulativeIntegrals;
 
 /// The window-start domain: all reals for periodic signals, `[t_0, t_N − T]` otherwise.
@@ -262,27 +262,6 @@ impl PeriodEnds {
             }
         }
         Some(PeriodEnds { lo, hi })
-    }
-}
-
-/// `x − y` rounded down (`up = false`) or up, exactly (as interval subtraction): the rounded
-/// difference `d` and its exact error by Knuth's TwoSum (`x − y = d + err`, binary64 round to
-/// nearest, no overflow in the finite case), moved one float when the error points that way.
-/// Not finite in, not finite out (NaN or `±∞`), which the callers map to "unknown".
-fn sub_dir(x: f64, y: f64, up: bool) -> f64 {
-    let d = x - y;
-    if !d.is_finite() {
-        return d;
-    }
-    let yy = -y;
-    let bb = d - x;
-    let err = (x - (d - bb)) + (yy - bb);
-    if up && err > 0.0 {
-        d.next_up()
-    } else if !up && err < 0.0 {
-        d.next_down()
-    } else {
-        d
     }
 }
 

@@ -21,11 +21,40 @@ use rayon::prelude::*;
 use super::expm::{held_factor, product_doubly_stochastic};
 use super::matrix::IMatrix;
 use super::mr::{MrMatrix, NonNegMr};
-use super::scalar::{iv, point};
+use super::scalar::{iv, point, sub_dir};
 use super::window::CumulativeIntegrals;
 
 /// The node-coordinate Laplacian `D diag(w) Dᵀ` (enclosed).
+///
+/// With finite weights the interval sums are formed on their ends in floats, each end rounded
+/// outward exactly as interval addition rounds it ([`sub_dir`]); the result is the same,
+/// bit for bit, as interval arithmetic's (which runs when a weight or a sum is not finite).
 pub fn laplacian(graph: &Graph, w: &[Interval]) -> IMatrix {
+    let n = graph.n();
+    let finite = |x: &Interval| !x.is_empty() && x.inf().is_finite() && x.sup().is_finite();
+    if w.iter().take(graph.m()).all(finite) {
+        let (mut lo, mut hi) = (vec![0.0f64; n * n], vec![0.0f64; n * n]);
+        for (e, ed) in graph.edges.iter().enumerate() {
+            let (a, b) = (w[e].inf(), w[e].sup());
+            let (h, t) = (ed.head, ed.tail);
+            for d in [h * n + h, t * n + t] {
+                lo[d] = sub_dir(lo[d], -a, false);
+                hi[d] = sub_dir(hi[d], -b, true);
+            }
+            for o in [h * n + t, t * n + h] {
+                lo[o] = sub_dir(lo[o], b, false);
+                hi[o] = sub_dir(hi[o], a, true);
+            }
+        }
+        if lo.iter().chain(&hi).all(|x| x.is_finite()) {
+            return IMatrix::from_fn(n, n, |i, j| iv(lo[i * n + j], hi[i * n + j]));
+        }
+    }
+    laplacian_intervals(graph, w)
+}
+
+/// [`laplacian`] in interval arithmetic.
+fn laplacian_intervals(graph: &Graph, w: &[Interval]) -> IMatrix {
     let n = graph.n();
     let mut l = IMatrix::zeros(n, n);
     for (e, ed) in graph.edges.iter().enumerate() {
@@ -417,5 +446,59 @@ pub fn factor_bound(periodic: bool, segments: usize, windows: f64) -> f64 {
         2.0 * s + 2.0 + 2.0 * windows
     } else {
         s + 2.0 * windows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::graph::Edge;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The float-ended Laplacian is the interval one, bit for bit: random graphs with
+    /// parallel edges, zero, point and wide weights of every scale.
+    #[test]
+    fn float_ended_laplacian_is_the_interval_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for case in 0..300 {
+            let n = rng.gen_range(2..11);
+            let m = rng.gen_range(1..21);
+            let edges = (0..m)
+                .map(|k| {
+                    let head = rng.gen_range(0..n);
+                    let tail = (head + rng.gen_range(1..n)) % n;
+                    Edge {
+                        name: format!("e{k}"),
+                        head,
+                        tail,
+                    }
+                })
+                .collect();
+            let graph = Graph {
+                nodes: (0..n).map(|i| i.to_string()).collect(),
+                edges,
+            };
+            let w: Vec<Interval> = (0..m)
+                .map(|_| {
+                    let x: f64 = rng.gen();
+                    let scale = 2f64.powi(rng.gen_range(-30..30));
+                    match rng.gen_range(0..4) {
+                        0 => point(0.0),
+                        1 => point(x * scale),
+                        2 => iv(x * scale, (x * scale).next_up()),
+                        _ => iv(x * scale, (x + 0.5) * scale),
+                    }
+                })
+                .collect();
+            let (a, b) = (laplacian(&graph, &w), laplacian_intervals(&graph, &w));
+            for i in 0..n {
+                for j in 0..n {
+                    let (x, y) = (a[(i, j)], b[(i, j)]);
+                    assert_eq!(x.inf(), y.inf(), "case {case} ({i}, {j})");
+                    assert_eq!(x.sup(), y.sup(), "case {case} ({i}, {j})");
+                }
+            }
+        }
     }
 }
