@@ -40,7 +40,7 @@ use inari::Interval;
 
 use super::matrix::IMatrix;
 use super::mr::{add_up, gamma, mul_up, spacing, up, MrMatrix, NonNegMr, ETA};
-use super::scalar::{iv, point};
+use super::scalar::{iv, point, sub_dir};
 use nalgebra::DMatrix;
 
 /// Largest Taylor degree `K`. With `‖B‖_∞ ≤ 1/2` the tail is then below `2.3·10⁻²⁰`, far under
@@ -169,11 +169,40 @@ pub fn expm_enclosure(a: &IMatrix) -> IMatrix {
 /// all Taylor terms are non-negative, the tail lies in `[0, r]`). Requires `x.inf() ≥ 0`.
 fn exp_nonneg_scalar(x: Interval) -> Interval {
     debug_assert!(x.inf() >= 0.0);
-    let m = IMatrix::from_fn(1, 1, |_, _| x);
-    match scaled_taylor_squaring(&m, true) {
-        Some(e) => e[(0, 0)],
-        None => iv(1.0, f64::INFINITY),
+    // `scaled_taylor_squaring(&[x], true)` operation for operation, on the scalar (no 1×1
+    // matrices: this runs once per held factor). `IMatrix::mul` skips a zero left factor and
+    // accumulates `a.mul_add(b, 0)`; the norm of one entry is its magnitude (exact).
+    let zero = point(0.0);
+    let product = |a: Interval, b: Interval| if a == zero { zero } else { a.mul_add(b, zero) };
+    if x.is_empty() || !x.inf().is_finite() || !x.sup().is_finite() {
+        return iv(1.0, f64::INFINITY);
     }
+    let norm = x.mag();
+    let mut s = 0u32;
+    let mut p = 1.0f64;
+    while norm > 0.5 * p {
+        if s == MAX_SQUARINGS {
+            return iv(1.0, f64::INFINITY);
+        }
+        s += 1;
+        p *= 2.0;
+    }
+    let pi = point(p);
+    let b = x / pi;
+    let b_norm = (point(norm) / pi).sup();
+    let (degree, r) = taylor_degree_and_tail(b_norm);
+    let mut e = point(1.0);
+    for j in (1..=degree).rev() {
+        let mut next = product(b, e);
+        next /= point(j as f64);
+        next += point(1.0);
+        e = next;
+    }
+    e += iv(0.0, r);
+    for _ in 0..s {
+        e = product(e, e);
+    }
+    e
 }
 
 /// `x ∩ y`, or `x` itself when the intersection is empty.
@@ -267,7 +296,7 @@ pub fn expm_neg_laplacian_mr(l: &IMatrix, t: Interval) -> MrMatrix {
     };
     match taylor_squaring_nonneg(&nmat) {
         Some(e) => {
-            let x = scale_nonneg(&e, shift);
+            let x = scale_nonneg(e, shift);
             if x.rad.iter().all(|r| r.is_finite()) {
                 x
             } else {
@@ -284,7 +313,7 @@ pub fn expm_neg_laplacian_mr(l: &IMatrix, t: Interval) -> MrMatrix {
 /// exact by the error-free product `fma(s̃, M, −M')` (Ogita–Rump–Oishi, TwoProduct) when
 /// `M'` is at least `2⁻⁹⁶⁹` (no underflow in the error term), else bounded by one spacing of
 /// `M'` plus `η`.
-fn scale_nonneg(e: &MrMatrix, s: Interval) -> MrMatrix {
+fn scale_nonneg(mut e: MrMatrix, s: Interval) -> MrMatrix {
     let (r, c) = (e.rows(), e.cols());
     if s.is_empty() || !(s.inf() >= 0.0) || !s.sup().is_finite() {
         return MrMatrix {
@@ -293,20 +322,76 @@ fn scale_nonneg(e: &MrMatrix, s: Interval) -> MrMatrix {
         };
     }
     let st = s.mid();
-    let sp = point(st);
-    let d = (point(s.sup()) - sp).sup().max((sp - point(s.inf())).sup());
+    let d = sub_dir(s.sup(), st, true).max(sub_dir(st, s.inf(), true));
     let hi = s.sup();
-    let mid = e.mid.map(|m| st * m);
-    let rad = DMatrix::from_fn(r, c, |i, j| {
-        let (m, p) = (e.mid[(i, j)], mid[(i, j)]);
-        let err = if p.abs() >= 2f64.powi(-969) {
-            st.mul_add(m, -p).abs()
-        } else {
-            up(spacing(p) + ETA)
-        };
-        add_up(add_up(mul_up(hi, e.rad[(i, j)]), mul_up(d, m)), err)
-    });
-    MrMatrix { mid, rad }
+    // In place, entry by entry: the new midpoint `p` and radius from the old `m`, `rad`.
+    let tiny = 2f64.powi(-969);
+    let entries = e.mid.as_mut_slice().iter_mut().zip(e.rad.as_mut_slice());
+    if hi <= 1.0 && d <= 1.0 {
+        // `s ⊆ [0, 1]` (a shift `e^{−tc}`): `hi·R + d·M + err` is three roundings of
+        // non-negative floats with multipliers at most 1, bounded by `inflate`; below `tiny`
+        // the error of `p` is at most half a spacing plus `η/2`, under `spacing_floor(p)`.
+        // Branch free, so that the loop vectorises.
+        for (m, rad) in entries {
+            let old = *m;
+            let p = st * old;
+            let exact = st.mul_add(old, -p).abs();
+            let err = if p.abs() >= tiny {
+                exact
+            } else {
+                spacing_floor(p)
+            };
+            // An exact entry stays exact (zero radius, zero error): no floor is added.
+            let exact_entry = (*rad == 0.0) & ((d == 0.0) | (old == 0.0)) & (err == 0.0);
+            let bound = inflate(hi.mul_add(*rad, d * old) + err);
+            *rad = if exact_entry { 0.0 } else { bound };
+            *m = p;
+        }
+    } else {
+        for (m, rad) in entries {
+            let old = *m;
+            let p = st * old;
+            let err = if p.abs() >= tiny {
+                st.mul_add(old, -p).abs()
+            } else {
+                up(spacing(p) + ETA)
+            };
+            *rad = add_up(add_up(mul_up(hi, *rad), mul_up(d, old)), err);
+            *m = p;
+        }
+    }
+    e
+}
+
+/// Step 1 of [`expm_neg_laplacian`] for the off-diagonal entries: symmetry (every mirrored
+/// pair intersected, or none when one intersection is empty, as [`IMatrix::symmetrize`]), then
+/// every off-diagonal entry intersected with `(−∞, 0]` ([`tighten`]). Pairs of exact zeros
+/// (absent or silent edges) are skipped: both steps leave `[0, 0]` as it is, and most pairs of
+/// a sparse graph are such.
+fn tighten_off_diagonal(l: &IMatrix) -> IMatrix {
+    let n = l.rows();
+    let zero = |x: Interval| x.inf() == 0.0 && x.sup() == 0.0;
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| (0..i).map(move |j| (i, j)))
+        .filter(|&(i, j)| !(zero(l[(i, j)]) && zero(l[(j, i)])))
+        .collect();
+    let mut lt = l.clone();
+    let meets: Vec<Interval> = pairs
+        .iter()
+        .map(|&(i, j)| l[(i, j)].intersection(l[(j, i)]))
+        .collect();
+    if meets.iter().all(|x| !x.is_empty()) {
+        for (&(i, j), &x) in pairs.iter().zip(&meets) {
+            lt[(i, j)] = x;
+            lt[(j, i)] = x;
+        }
+    }
+    let nonpositive = iv(f64::NEG_INFINITY, 0.0);
+    for &(i, j) in &pairs {
+        lt[(i, j)] = tighten(lt[(i, j)], nonpositive);
+        lt[(j, i)] = tighten(lt[(j, i)], nonpositive);
+    }
+    lt
 }
 
 /// Steps 1–2 and 4 of [`expm_neg_laplacian`]: the non-negative `N = t(cI − L)` (enclosed) and
@@ -318,16 +403,9 @@ fn shifted_generator(l: &IMatrix, t: Interval) -> Option<(IMatrix, Interval)> {
     assert!(!t.is_empty(), "expm_neg_laplacian needs t ≥ 0");
 
     // 1. Tighten the input with the Laplacian structure.
-    let mut lt = l.symmetrize().unwrap_or_else(|| l.clone());
-    for i in 0..n {
-        for j in 0..n {
-            if i != j {
-                lt[(i, j)] = tighten(lt[(i, j)], iv(f64::NEG_INFINITY, 0.0));
-            }
-        }
-    }
-    // Exact zeros (absent or silent edges) are skipped: subtracting `[0, 0]` changes nothing.
     let zero = |x: Interval| x.inf() == 0.0 && x.sup() == 0.0;
+    let mut lt = tighten_off_diagonal(l);
+    // Exact zeros are skipped below too: subtracting `[0, 0]` changes nothing.
     for i in 0..n {
         let off = (0..n)
             .filter(|&j| j != i && !zero(lt[(i, j)]))
@@ -382,6 +460,15 @@ fn inflate(x: f64) -> f64 {
     }
 }
 
+/// Entries of `B` whose radius is at most this fraction of their midpoint join the relative
+/// part `βB_m` of [`taylor_squaring_nonneg`]'s input bound; the others go to `Z`. Any value is
+/// sound (`β` is the largest ratio taken), the choice only trades width for work: a `Z` that
+/// is not diagonal costs a third GEMM per Horner step. `10⁻⁹`, not less: decimal sample
+/// times make a step `h = t_{i+1} − t_i` uncertain by up to `ulp(t)/h` relative, a factor
+/// common to every entry of one segment's generator (`1.4·10⁻¹²` at `t = 100`, `h = 0.01`:
+/// with `10⁻¹²` a third of tier2's segments took the three-GEMM path for no gain in width).
+const REL_KNOWN: f64 = 1e-9;
+
 /// The absolute floor of the Horner radii in [`taylor_squaring_nonneg`]: `2⁻⁹⁰⁰` (biased
 /// exponent `123`), a normal
 /// float far above every `kη` it replaces and far below any quantity a claim depends on.
@@ -422,8 +509,8 @@ fn clip_doubly_stochastic(out: IMatrix) -> IMatrix {
 /// bound is not finite or too large.
 ///
 /// Scaling by `2^{−s}` (exact), `𝐁 ⊆ ⟨B_m, B_r⟩` ([`MrMatrix::from_imatrix`]) with
-/// `B_r ≤ βB_m + Z` (`β` from the entries known to `10⁻¹²` relative, `Z` the radii of the
-/// others, e.g. a diagonal entry `c − l_ii` of `[0, ulp]`); then Horner
+/// `B_r ≤ βB_m + Z` (`β` from the entries known to [`REL_KNOWN`] relative, `Z` the radii of
+/// the others, e.g. a diagonal entry `c − l_ii` of `[0, ulp]`); then Horner
 /// `P_{j−1} = I + (B P_j)/j` on a per-entry midpoint–radius `⟨P_m, P_r⟩` (both `≥ 0`):
 ///
 /// - `Q_m = fl(B_m P_m)`; for members `B`, `P`:
@@ -477,14 +564,17 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     if !bmr.mid.iter().all(|&x| x >= 0.0) || !bmr.rad.iter().all(|r| r.is_finite()) {
         return None;
     }
-    // |B − B_m| ≤ βB_m + Z: β from the entries known to 10⁻¹² relative, Z the others' radii.
+    // |B − B_m| ≤ βB_m + Z: β from the entries known to REL_KNOWN relative, Z the others' radii.
     let mut beta = 0.0f64;
     let mut z = DMatrix::zeros(n, n);
     for i in 0..n {
         for j in 0..n {
             let (m, r) = (bmr.mid[(i, j)], bmr.rad[(i, j)]);
-            if m > 0.0 && r <= 1e-12 * m {
-                beta = beta.max((point(r) / point(m)).sup());
+            if m > 0.0 && r <= REL_KNOWN * m {
+                // r/m rounded once, the next float above bounds it (0 for exact entries).
+                if r > 0.0 {
+                    beta = beta.max(up(r / m));
+                }
             } else {
                 z[(i, j)] = r;
             }
@@ -505,60 +595,89 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     // microcode assist per operation; zero entries of a disconnected Laplacian's factor
     // made the Horner loop twenty times slower).
     let nu = ne.max(FLOOR);
-    let mut e = MrMatrix::from_f64(&DMatrix::identity(n, n));
-    let (mut qm, mut gm) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-    let mut sm = DMatrix::zeros(n, n);
+    // `x = [P_m | S]` (column-major, so `P_m` is the first `n²` entries and `S` the next) and
+    // `y = B_m x = [Q_m | G]`: one GEMM per step for both products (one packing of `B_m`,
+    // fewer edge kernels than two `n × n` products). `P_r` apart. No allocation in the loop.
+    let nn = n * n;
+    let mut x = DMatrix::zeros(n, 2 * n);
+    let mut y = DMatrix::zeros(n, 2 * n);
+    let mut pr = DMatrix::zeros(n, n);
+    for i in 0..n {
+        x[(i, i)] = 1.0; // P = I exactly
+    }
+    let mut zt = DMatrix::zeros(n, n);
+    let mut sum = DMatrix::zeros(n, n);
+    let general_z = !z_zero && !z_diagonal;
     for j in (1..=degree).rev() {
-        bmr.mid.mul_to(&e.mid, &mut qm);
         // S ≥ (1 + β)P_r + (β + γ_n)P_m: two roundings, then `inflate`.
         {
-            let (sm, pr, pm) = (sm.as_mut_slice(), e.rad.as_slice(), e.mid.as_slice());
-            for k in 0..n * n {
-                sm[k] = inflate(one_beta.mul_add(pr[k], beta_g * pm[k]));
+            let (pm, sm) = x.as_mut_slice().split_at_mut(nn);
+            for ((s, &m), &r) in sm.iter_mut().zip(pm.iter()).zip(pr.as_slice()) {
+                *s = inflate(one_beta.mul_add(r, beta_g * m));
             }
         }
-        bmr.mid.mul_to(&sm, &mut gm);
+        bmr.mid.mul_to(&x, &mut y);
         // Z(P_m + P_r): a GEMM with Lemma D unless Z is diagonal (a row scaling, below).
-        let zt = (!z_zero && !z_diagonal).then(|| {
-            let sum = e.mid.zip_map(&e.rad, |m, r| up(m + r));
-            (&z * &sum).map(|v| up(up(up(v + ne) * phi)))
-        });
-        let jf = j as f64;
-        let mut mid = qm.map(|x| x / jf);
-        // ((G + nη)φ + Z(P_m + P_r) + nη)/j + spacing(mid), enclosed by `inflate`: a tree of
-        // at most eight roundings, at most six on a path (in simple passes over the entries,
-        // so that they vectorise).
-        let mut rad = gm.map(|g| (g + nu) * phi);
-        if let Some(zt) = &zt {
-            for (r, &z) in rad.iter_mut().zip(zt.iter()) {
-                *r += z;
+        if general_z {
+            let pm = &x.as_slice()[..nn];
+            for ((s, &m), &r) in sum.as_mut_slice().iter_mut().zip(pm).zip(pr.as_slice()) {
+                *s = up(m + r);
             }
-        } else if !z_zero {
-            // Diagonal Z: row x scaled by z_xx (≤ ½: |B| ≤ ½ entrywise).
-            let (pm, pr) = (e.mid.as_slice(), e.rad.as_slice());
-            for ((col, m), r) in rad
-                .as_mut_slice()
-                .chunks_exact_mut(n)
-                .zip(pm.chunks_exact(n))
-                .zip(pr.chunks_exact(n))
-            {
-                for x in 0..n {
-                    col[x] += zdiag[x] * (m[x] + r[x]);
+            z.mul_to(&sum, &mut zt);
+            for v in zt.as_mut_slice() {
+                *v = up(up(up(*v + ne) * phi));
+            }
+        }
+        let jf = j as f64;
+        // Per entry (the same expression tree as one pass per operation): mid = fl(Q_m / j)
+        // and ((G + nη)φ + Z(P_m + P_r) + nη)/j + spacing(mid), enclosed by `inflate`: a tree
+        // of at most eight roundings, at most six on a path.
+        {
+            let finish = |m: &mut f64, rr: &mut f64, q: f64, rad: f64| {
+                let mid = q / jf;
+                *m = mid;
+                *rr = inflate((rad + nu) / jf + spacing_floor(mid));
+            };
+            let (qm, gm) = y.as_slice().split_at(nn);
+            let zt = zt.as_slice();
+            let pm = &mut x.as_mut_slice()[..nn];
+            let pr = pr.as_mut_slice();
+            // One loop per form of Z (chosen outside, so that each vectorises).
+            if general_z {
+                let entries = pm.iter_mut().zip(pr.iter_mut()).zip(qm).zip(gm);
+                for ((((m, rr), &q), &g), &z) in entries.zip(zt) {
+                    finish(m, rr, q, (g + nu) * phi + z);
+                }
+            } else if !z_zero {
+                // Diagonal Z: row x scaled by z_xx (≤ ½: |B| ≤ ½ entrywise), column by column.
+                let columns = pm
+                    .chunks_exact_mut(n)
+                    .zip(pr.chunks_exact_mut(n))
+                    .zip(qm.chunks_exact(n))
+                    .zip(gm.chunks_exact(n));
+                for (((mc, rc), qc), gc) in columns {
+                    let col = mc.iter_mut().zip(rc.iter_mut()).zip(qc).zip(gc);
+                    for ((((m, rr), &q), &g), &z) in col.zip(&zdiag) {
+                        let rad = (g + nu) * phi + z * (*m + *rr);
+                        finish(m, rr, q, rad);
+                    }
+                }
+            } else {
+                let entries = pm.iter_mut().zip(pr.iter_mut()).zip(qm).zip(gm);
+                for (((m, rr), &q), &g) in entries {
+                    finish(m, rr, q, (g + nu) * phi);
                 }
             }
         }
-        {
-            let (rad, mid) = (rad.as_mut_slice(), mid.as_slice());
-            for k in 0..n * n {
-                rad[k] = inflate((rad[k] + nu) / jf + spacing_floor(mid[k]));
-            }
-        }
         for i in 0..n {
-            mid[(i, i)] += 1.0;
-            rad[(i, i)] = up(rad[(i, i)] + spacing(mid[(i, i)]));
+            x[(i, i)] += 1.0;
+            pr[(i, i)] = up(pr[(i, i)] + spacing(x[(i, i)]));
         }
-        e = MrMatrix { mid, rad };
     }
+    let mut e = MrMatrix {
+        mid: x.columns(0, n).into_owned(),
+        rad: pr,
+    };
     if r > 0.0 {
         e.rad = e.rad.map(|x| up(x + r));
     }
@@ -749,6 +868,92 @@ mod tests {
         let m = IMatrix::from_fn(2, 2, |_, _| Interval::ENTIRE);
         let e = expm_enclosure(&m);
         assert!(e[(0, 1)].is_entire());
+    }
+
+    /// The scalar `exp_nonneg_scalar` is the 1×1 case of the matrix core, bit for bit
+    /// (small, large, wide, point and zero arguments, with and without squarings).
+    #[test]
+    fn scalar_exponential_is_the_one_by_one_core() {
+        let mut xs = vec![
+            point(0.0),
+            point(1e-300),
+            point(0.1),
+            iv(0.2, 0.2 + 1e-12),
+            point(3.7),
+        ];
+        for k in 0..200 {
+            let a = (k as f64 * 0.618_033_988_749_895).fract() * 2f64.powi(k % 40 - 20);
+            xs.push(iv(a, a * (1.0 + 1e-9)));
+        }
+        for x in xs {
+            let m = IMatrix::from_fn(1, 1, |_, _| x);
+            let want = scaled_taylor_squaring(&m, true).unwrap()[(0, 0)];
+            let got = exp_nonneg_scalar(x);
+            assert_eq!(got.inf().to_bits(), want.inf().to_bits(), "{x:?}");
+            assert_eq!(got.sup().to_bits(), want.sup().to_bits(), "{x:?}");
+        }
+    }
+
+    /// The sparse off-diagonal tightening is the dense one (`IMatrix::symmetrize`, then every
+    /// off-diagonal intersected with `(−∞, 0]`), bit for bit, on random matrices with absent
+    /// pairs, one-sided entries, positive off-diagonals, empty intersections and empty entries.
+    #[test]
+    fn sparse_tightening_is_the_dense_one() {
+        use rand::{Rng, SeedableRng};
+        let dense = |l: &IMatrix| {
+            let n = l.rows();
+            let mut lt = l.symmetrize().unwrap_or_else(|| l.clone());
+            for i in 0..n {
+                for j in (0..n).filter(|&j| j != i) {
+                    lt[(i, j)] = tighten(lt[(i, j)], iv(f64::NEG_INFINITY, 0.0));
+                }
+            }
+            lt
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for case in 0..400 {
+            let n = 2 + case % 7;
+            let mut l = IMatrix::zeros(n, n);
+            for i in 0..n {
+                for j in 0..i {
+                    let (u, w): (f64, f64) = (rng.gen(), rng.gen());
+                    let x = if u < 0.4 {
+                        continue;
+                    } else if u < 0.8 {
+                        iv(-w - 1e-9, -w)
+                    } else if u < 0.9 {
+                        iv(-w, w) // straddles zero: the sign tightening cuts it
+                    } else {
+                        iv(w, w + 1.0) // positive: cut to nothing, kept as it is
+                    };
+                    l[(i, j)] = x;
+                    // Mirror: the same, a narrower or disjoint one, or absent.
+                    let v: f64 = rng.gen();
+                    l[(j, i)] = if v < 0.7 {
+                        x
+                    } else if v < 0.85 {
+                        iv(x.inf(), x.mid())
+                    } else if v < 0.95 {
+                        iv(x.sup() + 1.0, x.sup() + 2.0)
+                    } else {
+                        point(0.0)
+                    };
+                }
+            }
+            if case % 50 == 0 {
+                l[(0, 1)] = Interval::EMPTY;
+            }
+            let (a, b) = (tighten_off_diagonal(&l), dense(&l));
+            for i in 0..n {
+                for j in 0..n {
+                    let (x, y) = (a[(i, j)], b[(i, j)]);
+                    assert!(
+                        x == y || (x.is_empty() && y.is_empty()),
+                        "case {case} ({i}, {j}): {x:?} vs {y:?}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
