@@ -15,8 +15,9 @@
 //!   factor; rigorous: `product_doubly_stochastic` over the proved factors (one GEMM per
 //!   factor on midpoints, the relative radii accumulated).
 //!
-//! Medians of 3 runs after a warm-up, in milliseconds, with ratio rigorous / plain (the
-//! issue's goal: at most 3). Threads: rayon's default (both sides use it where the pipeline
+//! Plain and rigorous runs interleaved, 5 pairs after a warm-up of each: medians in
+//! milliseconds and the median of the per-pair ratios rigorous / plain (the goal: at
+//! most 3). Threads: rayon's default (both sides use it where the pipeline
 //! does). No benchmark framework.
 
 use nalgebra::DMatrix;
@@ -32,7 +33,7 @@ use rayon::prelude::*;
 /// `exp(−t L)` for a float Laplacian by the scaled Taylor series of the rigorous path, in
 /// plain f64.
 mod support;
-use support::median_ms;
+use support::paired_ms;
 
 fn plain_held_factor(l: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
     let n = l.nrows();
@@ -78,21 +79,24 @@ fn main() {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let cum = CumulativeIntegrals::new(&net.signals);
-        let row = |stage: &str, plain: f64, rig: f64| {
-            println!(
-                "| {name} | {stage} | {plain:.1} | {rig:.1} | {:.2} |",
-                rig / plain
-            )
+        let row = |stage: &str, (plain, rig, ratio): (f64, f64, f64)| {
+            println!("| {name} | {stage} | {plain:.1} | {rig:.1} | {ratio:.2} |")
         };
-        let (plain, rig) = pe_stage(&net, &cum);
-        row("PE (μ₁, μ₂ over all starts)", plain, rig);
-        let (plain, rig, pplain, prig) = transition_stage(&net, &cum);
-        row("held factors (every segment)", plain, rig);
-        row("window product (every segment)", pplain, prig);
+        row("PE (μ₁, μ₂ over all starts)", pe_stage(&net, &cum));
+        let (held, product) = transition_stage(&net, &cum);
+        row("held factors (every segment)", held);
+        if let Some(product) = product {
+            row("window product (every segment)", product);
+        }
     }
 }
 
-fn pe_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64) {
+/// Interleaved pairs per stage.
+const PAIRS: usize = 5;
+
+type Timed = (f64, f64, f64);
+
+fn pe_stage(net: &Network, cum: &CumulativeIntegrals) -> Timed {
     let (tree, window) = support::tree_and_window(net);
     let coords = TreeCoords::new(&net.graph, &tree);
     let pb = WindowProblem {
@@ -100,17 +104,20 @@ fn pe_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64) {
         coords: &coords,
         window,
     };
-    let plain = median_ms(|| {
-        std::hint::black_box(float_extreme(&pb, false, false));
-        std::hint::black_box(float_extreme(&pb, true, true));
-    });
-    let rig = median_ms(|| {
-        std::hint::black_box(pe_bounds(&pb));
-    });
-    (plain, rig)
+    paired_ms(
+        PAIRS,
+        || {
+            std::hint::black_box(float_extreme(&pb, false, false));
+            std::hint::black_box(float_extreme(&pb, true, true));
+        },
+        || {
+            std::hint::black_box(pe_bounds(&pb));
+        },
+    )
 }
 
-fn transition_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64, f64, f64) {
+/// The held factors, and the window product when the factors fit the cache.
+fn transition_stage(net: &Network, cum: &CumulativeIntegrals) -> (Timed, Option<Timed>) {
     let graph = &net.graph;
     let k = net.gain.nearest;
     let segs = cum.segments();
@@ -124,27 +131,32 @@ fn transition_stage(net: &Network, cum: &CumulativeIntegrals) -> (f64, f64, f64,
             })
             .collect()
     };
-    let plain = median_ms(|| {
-        std::hint::black_box(plain_factors());
-    });
-    let rig = median_ms(|| {
-        std::hint::black_box(HeldFactors::new(graph, cum, net.gain.enclosure));
-    });
+    let held = paired_ms(
+        PAIRS,
+        || {
+            std::hint::black_box(plain_factors());
+        },
+        || {
+            std::hint::black_box(HeldFactors::new(graph, cum, net.gain.enclosure));
+        },
+    );
     let pf = plain_factors();
-    let held = HeldFactors::new(graph, cum, net.gain.enclosure);
-    let pplain = median_ms(|| {
-        let n = graph.n();
-        let mut acc = DMatrix::<f64>::identity(n, n);
-        for f in &pf {
-            acc = f * &acc;
-        }
-        std::hint::black_box(acc);
+    let factors = HeldFactors::new(graph, cum, net.gain.enclosure);
+    let product = factors.get().map(|f| {
+        paired_ms(
+            PAIRS,
+            || {
+                let n = graph.n();
+                let mut acc = DMatrix::<f64>::identity(n, n);
+                for f in &pf {
+                    acc = f * &acc;
+                }
+                std::hint::black_box(acc);
+            },
+            || {
+                std::hint::black_box(product_doubly_stochastic(graph.n(), f.iter()));
+            },
+        )
     });
-    let prig = match held.get() {
-        Some(f) => median_ms(|| {
-            std::hint::black_box(product_doubly_stochastic(graph.n(), f.iter()));
-        }),
-        None => f64::NAN,
-    };
-    (plain, rig, pplain, prig)
+    (held, product)
 }

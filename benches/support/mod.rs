@@ -24,6 +24,33 @@ pub fn median(sorted: &[f64]) -> f64 {
     (sorted[(n - 1) / 2] + sorted[n / 2]) / 2.0
 }
 
+/// Interleaved timing of two computations (`a`, `b`, `a`, `b`, … after one warm-up of each),
+/// `pairs` times: the median of each side in milliseconds and the median of the per-pair ratios
+/// `b / a`. The two runs of a pair are back to back, so slow spells of a shared machine fall on
+/// both sides of a ratio rather than on one median.
+#[allow(dead_code)]
+pub fn paired_ms(pairs: usize, mut a: impl FnMut(), mut b: impl FnMut()) -> (f64, f64, f64) {
+    a();
+    b();
+    let time = |f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        f();
+        t.elapsed().as_secs_f64() * 1e3
+    };
+    let (mut ta, mut tb, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..pairs {
+        let x = time(&mut a);
+        let y = time(&mut b);
+        ta.push(x);
+        tb.push(y);
+        ratio.push(y / x);
+    }
+    for v in [&mut ta, &mut tb, &mut ratio] {
+        v.sort_by(f64::total_cmp);
+    }
+    (median(&ta), median(&tb), median(&ratio))
+}
+
 /// Median of 3 runs after a warm-up, in milliseconds.
 #[allow(dead_code)]
 pub fn median_ms(f: impl FnMut()) -> f64 {
