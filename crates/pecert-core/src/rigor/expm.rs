@@ -516,15 +516,18 @@ fn clip_doubly_stochastic(out: IMatrix) -> IMatrix {
 /// - `Q_m = fl(B_m P_m)`; for members `B`, `P`:
 ///   `|BP − Q_m| ≤ B_m(P_r(1 + β) + (β + γ_n)P_m) + Z(P_m + P_r) + nη` (Lemma D of
 ///   [`super::mr`] for `Q_m`; `Z(P_m + P_r)` a row scaling when `Z` is diagonal, else a GEMM
-///   bounded by Lemma D); with `S = up((1+β)P_r + (β+γ_n)P_m)`
-///   and `G = fl(B_m S)`, `B_m S ≤ (G + nη)/(1 − γ_n)`;
+///   bounded by Lemma D); with `S̃ = fl(fma(1+β, P_r, fl((β+γ_n)P_m)))` (two roundings of
+///   non-negative terms, each `x ≤ fl(x)(1 + u) + η/2`: the exact `S ≤ S̃(1 + u)² + 2η`) and
+///   `G = fl(B_m S̃)`, `B_m S ≤ (1 + u)²(G + nη)/(1 − γ_n) + η` (`‖B_m‖_∞ ≤ ½`), i.e.
+///   `(G + ν)φ_S + η` with `φ_S ≥ φ(1 + 2u)²` (`1 + 2u` is the float above 1) and `ν ≥ nη`;
+///   the `η` goes into the absolute term `ν ≥ (n + 1)η` below (`ν ≥ 2⁻⁹⁰⁰` anyway);
 /// - division by the integer `j` (one rounding, at most one [`spacing`] of the result) and the
 ///   radius divided by `j` rounded up;
 /// - `+ I` on the diagonal (one rounding of a sum of non-negative floats, at most one spacing).
 ///
-/// The roundings of the radius formulas themselves (`S`, and the radius after each step) are
-/// bounded in one go by [`inflate`] (a relative `16u` and `8η` per entry) instead of rounding
-/// every operation upward: the loops then vectorise.
+/// The roundings of the radius formulas themselves are bounded in one go, those of `S̃` by
+/// `φ_S`, those of the radius after each step by [`inflate`] (a relative `16u` and `8η` per
+/// entry), instead of rounding every operation upward: the loops then vectorise.
 ///
 /// The tail `[0, r]` is added to every radius; the `s` squarings are [`MrMatrix::mul`]
 /// products. Each step encloses the exact results over all members of its operands (the
@@ -594,7 +597,10 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     // FLOOR: sound (larger), and no radius is ever subnormal (subnormal operands cost a
     // microcode assist per operation; zero entries of a disconnected Laplacian's factor
     // made the Horner loop twenty times slower).
-    let nu = ne.max(FLOOR);
+    let nu = ((n + 1) as f64 * ETA).max(FLOOR); // ≥ (n + 1)η
+                                                // φ_S ≥ φ(1 + 2u)²: the two roundings of S̃ (rounded up twice).
+    let one_up = 1.0f64.next_up();
+    let phi_s = up(up(phi * one_up) * one_up);
     // `x = [P_m | S]` (column-major, so `P_m` is the first `n²` entries and `S` the next) and
     // `y = B_m x = [Q_m | G]`: one GEMM per step for both products (one packing of `B_m`,
     // fewer edge kernels than two `n × n` products). `P_r` apart. No allocation in the loop.
@@ -609,11 +615,11 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     let mut sum = DMatrix::zeros(n, n);
     let general_z = !z_zero && !z_diagonal;
     for j in (1..=degree).rev() {
-        // S ≥ (1 + β)P_r + (β + γ_n)P_m: two roundings, then `inflate`.
+        // S̃ = fl((1 + β)P_r + (β + γ_n)P_m), two roundings accounted for by `phi_s`.
         {
             let (pm, sm) = x.as_mut_slice().split_at_mut(nn);
             for ((s, &m), &r) in sm.iter_mut().zip(pm.iter()).zip(pr.as_slice()) {
-                *s = inflate(one_beta.mul_add(r, beta_g * m));
+                *s = one_beta.mul_add(r, beta_g * m);
             }
         }
         bmr.mid.mul_to(&x, &mut y);
@@ -630,8 +636,8 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
         }
         let jf = j as f64;
         // Per entry (the same expression tree as one pass per operation): mid = fl(Q_m / j)
-        // and ((G + nη)φ + Z(P_m + P_r) + nη)/j + spacing(mid), enclosed by `inflate`: a tree
-        // of at most eight roundings, at most six on a path.
+        // and ((G + ν)φ_S + Z(P_m + P_r) + ν)/j + spacing(mid), enclosed by `inflate`: a tree
+        // of at most eight roundings, at most six on a path (ν ≥ (n + 1)η, φ_S ≥ φ).
         {
             let finish = |m: &mut f64, rr: &mut f64, q: f64, rad: f64| {
                 let mid = q / jf;
@@ -646,7 +652,7 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
             if general_z {
                 let entries = pm.iter_mut().zip(pr.iter_mut()).zip(qm).zip(gm);
                 for ((((m, rr), &q), &g), &z) in entries.zip(zt) {
-                    finish(m, rr, q, (g + nu) * phi + z);
+                    finish(m, rr, q, (g + nu) * phi_s + z);
                 }
             } else if !z_zero {
                 // Diagonal Z: row x scaled by z_xx (≤ ½: |B| ≤ ½ entrywise), column by column.
@@ -658,14 +664,14 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
                 for (((mc, rc), qc), gc) in columns {
                     let col = mc.iter_mut().zip(rc.iter_mut()).zip(qc).zip(gc);
                     for ((((m, rr), &q), &g), &z) in col.zip(&zdiag) {
-                        let rad = (g + nu) * phi + z * (*m + *rr);
+                        let rad = (g + nu) * phi_s + z * (*m + *rr);
                         finish(m, rr, q, rad);
                     }
                 }
             } else {
                 let entries = pm.iter_mut().zip(pr.iter_mut()).zip(qm).zip(gm);
                 for (((m, rr), &q), &g) in entries {
-                    finish(m, rr, q, (g + nu) * phi);
+                    finish(m, rr, q, (g + nu) * phi_s);
                 }
             }
         }
@@ -784,10 +790,13 @@ mod tests {
                 assert!(inflate(x) >= exact.sup(), "{x} against {}", exact.sup());
             }
             let (ob, bg, pr, pm) = (1.0f64 + 1e-13, value().min(1e-6), value(), value());
+            // S̃ of the Horner step: the exact value is at most S̃(1 + 2u)² + 2η.
             let s = ob.mul_add(pr, bg * pm);
             let exact = point(ob) * point(pr) + point(bg) * point(pm);
+            let one_up = point(1.0f64.next_up());
+            let bound = point(s) * one_up * one_up + point(2.0 * ETA);
             if exact.sup().is_finite() {
-                assert!(inflate(s) >= exact.sup());
+                assert!(bound.sup() >= exact.sup(), "{s:e}");
             }
             let want = spacing(m).max(FLOOR);
             assert_eq!(spacing_floor(m), want, "spacing of {m:e}");
