@@ -78,19 +78,18 @@ pub fn shifted_pd(m: &[f64], p: usize, a: f64, neg: bool, l: &mut [f64]) -> bool
     if !a.is_finite() {
         return neg && a > 0.0;
     }
+    // Row by row (contiguous copies; the same values as entry by entry).
     for i in 0..p {
-        for j in 0..=i {
-            let v = m[i * p + j];
-            let v = if neg { -v } else { v };
-            l[i * p + j] = if i == j {
-                if neg {
-                    v + a
-                } else {
-                    v - a
-                }
-            } else {
-                v
-            };
+        let row = i * p..i * p + i + 1;
+        let (src, dst) = (&m[row.clone()], &mut l[row]);
+        if neg {
+            for (d, &s) in dst.iter_mut().zip(src) {
+                *d = -s;
+            }
+            dst[i] += a;
+        } else {
+            dst.copy_from_slice(src);
+            dst[i] -= a;
         }
     }
     float_cholesky(l, p).is_ok()

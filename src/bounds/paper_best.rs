@@ -280,10 +280,7 @@ impl Flt {
         } else {
             x = x.clamp(t0, tn);
         }
-        let j = match self.times.partition_point(|&t| t <= x) {
-            0 => 0,
-            k => (k - 1).min(n - 1),
-        };
+        let j = self.segment_of(x);
         let off = x - self.times[j];
         let band = &self.bands[b];
         let (c, w, total) = (
@@ -293,6 +290,31 @@ impl Flt {
         );
         for e in 0..m {
             out[e] = c[e] + w[e] * off + wraps * total[e];
+        }
+    }
+
+    /// The segment `j < N` of `x`: the largest `j ≤ N − 1` with `t_j ≤ x`, else 0 (also for
+    /// NaN), as a binary search over the times gives it. Found from the guess
+    /// `(x − t_0)/h̄` (`h̄` the mean step) by a few steps either way, which is exact for
+    /// uniform samples in `O(1)`; the binary search when the guess is further off.
+    fn segment_of(&self, x: f64) -> usize {
+        let n = self.segments();
+        let times = &self.times;
+        let guess = (x - times[0]) / (times[n] - times[0]) * n as f64;
+        // `as` saturates (NaN → 0); clamp to a segment.
+        let mut g = (guess as usize).min(n - 1);
+        for _ in 0..4 {
+            if g > 0 && !(times[g] <= x) {
+                g -= 1;
+            } else if g + 1 < n && times[g + 1] <= x {
+                g += 1;
+            } else {
+                return g;
+            }
+        }
+        match times.partition_point(|&t| t <= x) {
+            0 => 0,
+            k => (k - 1).min(n - 1),
         }
     }
 
@@ -1356,4 +1378,43 @@ fn initial_blocks(starts: &[f64], t: f64) -> Vec<(usize, usize)> {
     }
     blocks.reverse();
     blocks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `segment_of` is the binary search it replaces, on uniform and irregular sample times,
+    /// at the times themselves, between them, outside the horizon and at NaN.
+    #[test]
+    fn segment_of_is_the_binary_search() {
+        let uniform: Vec<f64> = (0..=200).map(|i| i as f64 * 0.01).collect();
+        let irregular: Vec<f64> = (0..=200).map(|i| (i as f64 / 20.0).powi(3)).collect();
+        for times in [uniform, irregular] {
+            let n = times.len() - 1;
+            let sig = Flt {
+                times: times.clone(),
+                bands: Vec::new(),
+                m: 0,
+                period: None,
+            };
+            let mut xs: Vec<f64> = times.clone();
+            xs.extend(times.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            xs.extend(times.iter().map(|t| t.next_down()));
+            xs.extend([
+                -1.0,
+                times[n] + 1.0,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ]);
+            for x in xs {
+                let want = match times.partition_point(|&t| t <= x) {
+                    0 => 0,
+                    k => (k - 1).min(n - 1),
+                };
+                assert_eq!(sig.segment_of(x), want, "x = {x}");
+            }
+        }
+    }
 }
