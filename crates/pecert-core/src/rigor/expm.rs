@@ -597,8 +597,8 @@ fn taylor_squaring_nonneg(a: &IMatrix) -> Option<MrMatrix> {
     // FLOOR: sound (larger), and no radius is ever subnormal (subnormal operands cost a
     // microcode assist per operation; zero entries of a disconnected Laplacian's factor
     // made the Horner loop twenty times slower).
-    let nu = ((n + 1) as f64 * ETA).max(FLOOR); // ≥ (n + 1)η
-                                                // φ_S ≥ φ(1 + 2u)²: the two roundings of S̃ (rounded up twice).
+    // ν ≥ (n + 1)η, and φ_S ≥ φ(1 + 2u)² for the two roundings of S̃ (rounded up twice).
+    let nu = ((n + 1) as f64 * ETA).max(FLOOR);
     let one_up = 1.0f64.next_up();
     let phi_s = up(up(phi * one_up) * one_up);
     // `x = [P_m | S]` (column-major, so `P_m` is the first `n²` entries and `S` the next) and
