@@ -128,6 +128,31 @@ impl WeightTable {
         }
     }
 
+    /// `f(e, ν, lo, hi)` for every edge `e` of segment `i`, in order: the nominal value and
+    /// the ends of the enclosure, exactly as [`WeightTable::lo`] and [`WeightTable::hi`] give
+    /// them, with the storage form decided once per row rather than once per cell (for the
+    /// loops over every cell of a large table).
+    #[inline]
+    pub fn for_row(&self, i: usize, mut f: impl FnMut(usize, f64, f64, f64)) {
+        let cells = i * self.cols..(i + 1) * self.cols;
+        let nominal = &self.nominal[cells.clone()];
+        match &self.ends {
+            Ends::Ulp(code) => {
+                for (e, (&nu, &c)) in nominal.iter().zip(&code[cells]).enumerate() {
+                    let lo = if c == BELOW { next_down(nu) } else { nu };
+                    let hi = if c == ABOVE { next_up(nu) } else { nu };
+                    f(e, nu, lo, hi);
+                }
+            }
+            Ends::Full { lo, hi } => {
+                let (lo, hi) = (&lo[cells.clone()], &hi[cells]);
+                for (e, ((&nu, &l), &h)) in nominal.iter().zip(lo).zip(hi).enumerate() {
+                    f(e, nu, l, h);
+                }
+            }
+        }
+    }
+
     /// Number of samples.
     pub fn rows(&self) -> usize {
         self.rows
@@ -233,6 +258,17 @@ mod tests {
         }
         assert!(matches!(t.ends, Ends::Ulp(_)));
         assert!(!t.wider_than(1e-12));
+        let by_row = |t: &WeightTable, want: &[&Vec<Interval>], noms: &[Vec<f64>]| {
+            for (i, r) in want.iter().enumerate() {
+                let mut seen = Vec::new();
+                t.for_row(i, |e, nu, lo, hi| seen.push((e, nu, lo, hi)));
+                let expect: Vec<_> = (0..r.len())
+                    .map(|e| (e, noms[i][e], r[e].inf(), r[e].sup()))
+                    .collect();
+                assert_eq!(seen, expect, "row {i}");
+            }
+        };
+        by_row(&t, &rows.iter().collect::<Vec<_>>(), &noms);
         // A band turns the table into the two-float form; every earlier cell survives.
         let band = vec![iv(0.5, 1.5), iv(x, next_up(x)), iv(3.0, 3.0)];
         t.push_row(&band, &[1.0, x, 3.0]);
@@ -249,5 +285,7 @@ mod tests {
             }
         }
         assert_eq!(t.nominal_row(2), [1.0, x, 3.0]);
+        let noms_all = [noms[0].clone(), noms[1].clone(), vec![1.0, x, 3.0]];
+        by_row(&t, &all, &noms_all);
     }
 }

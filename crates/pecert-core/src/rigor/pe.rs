@@ -875,22 +875,19 @@ impl<'a> SlidingCounts<'a> {
         let w = &self.pb.cum.weights;
         let n = w.rows() as i64;
         let r = k.rem_euclid(n) as usize;
-        for e in 0..self.counts.len() {
-            if w.hi(r, e) > 0.0 {
-                let c = &mut self.counts[e];
-                if add {
-                    *c += 1;
-                    if *c == 1 && self.in_tree[e] {
-                        self.idle_tree -= 1;
-                    }
-                } else {
-                    *c -= 1;
-                    if *c == 0 && self.in_tree[e] {
-                        self.idle_tree += 1;
-                    }
-                }
-            }
-        }
+        let (counts, in_tree) = (&mut self.counts, &self.in_tree);
+        // Branch-free: every count moves by 0 or 1, and a tree edge's count turns idle when
+        // it leaves (or reaches) 0.
+        let mut idle = self.idle_tree as i64;
+        w.for_row(r, |e, _, _, hi| {
+            let d = u64::from(hi > 0.0);
+            let c = &mut counts[e];
+            let before = *c == 0;
+            *c = if add { *c + d } else { *c - d };
+            let after = *c == 0;
+            idle += i64::from(in_tree[e]) * (i64::from(after) - i64::from(before));
+        });
+        self.idle_tree = idle as usize;
     }
 
     /// Moves the range to `[a, b)` (`a ≤ b`): by sliding when both ends are at or after the

@@ -103,9 +103,8 @@ fn float_prefix(w: &WeightTable, lengths: &[Interval]) -> Option<(Vec<f64>, Vec<
         let h = lengths[k];
         let eta = h.mid();
         let (h_sup, dh) = (h.sup(), next_up((h.sup() - eta).max(eta - h.inf())));
-        for e in 0..m {
-            let nu = w.nominal(k, e);
-            let dw = (w.hi(k, e) - nu).max(nu - w.lo(k, e));
+        w.for_row(k, |e, nu, w_lo, w_hi| {
+            let dw = (w_hi - nu).max(nu - w_lo);
             let p = nu * eta;
             // TwoSum: a + b = sum + t exactly.
             let sum = hi[e] + p;
@@ -115,7 +114,7 @@ fn float_prefix(w: &WeightTable, lengths: &[Interval]) -> Option<(Vec<f64>, Vec<
             lo[e] += t;
             bound[e] += dw * h_sup + nu * dh + U * p + U * lo[e].abs();
             s.push(hi[e] + lo[e]);
-        }
+        });
         if (k + 1) % BLOCK == 0 || k + 1 == n {
             // The block of samples k+1−BLOCK+1 … k+1 (and sample 0 with the first block).
             for e in 0..m {
@@ -152,9 +151,10 @@ impl CumulativeIntegrals {
                 iv(h.inf().max(0.0), h.sup().max(h.inf().max(0.0)))
             })
             .collect();
-        let w_max = (0..n)
-            .flat_map(|i| (0..m).map(move |e| (i, e)))
-            .fold(0.0f64, |acc, (i, e)| acc.max(w.hi(i, e)));
+        let mut w_max = 0.0f64;
+        for i in 0..n {
+            w.for_row(i, |_, _, _, hi| w_max = w_max.max(hi));
+        }
         // The float form only where the interval tables would be large: it is a few ulps
         // looser than interval sums, which small inputs can afford and keep.
         let large = (n + 1).saturating_mul(m) > cells;
@@ -369,12 +369,9 @@ impl CumulativeIntegrals {
             out_by(k * c)
         };
         let (table, n) = (self.weights.as_ref(), self.segments());
-        for (e, o) in out.iter_mut().enumerate() {
-            let w = if upper {
-                table.hi(j, e)
-            } else {
-                table.lo(j, e)
-            };
+        table.for_row(j, |e, _, w_lo, w_hi| {
+            let o = &mut out[e];
+            let w = if upper { w_hi } else { w_lo };
             // w ≥ 0 (validated weights): w·off is least at off's lower end, largest at its upper.
             let o_end = if (w >= 0.0) == above { off_hi } else { off_lo };
             let c = self.sample_end(upper, j, e, above);
@@ -386,7 +383,7 @@ impl CumulativeIntegrals {
                 v = out_by(v + wrap_end(self.cum_sample(upper, n, e)));
             }
             *o = v;
-        }
+        });
     }
 
     /// An end (`above`: upper, else lower) of [`CumulativeIntegrals::cum_sample`] at sample
