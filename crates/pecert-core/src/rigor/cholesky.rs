@@ -233,46 +233,174 @@ pub fn float_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
 /// order), so the results are bit for bit those of four calls.
 #[inline(always)]
 fn dot4(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
-    let len = b.len();
-    let n8 = len / 8 * 8;
-    let mut acc = [[0.0f64; 8]; 4];
-    for k in (0..n8).step_by(8) {
-        let y = &b[k..k + 8];
-        for (r, row) in a.iter().enumerate() {
-            let x = &row[k..k + 8];
-            for t in 0..8 {
-                acc[r][t] = x[t].mul_add(y[t], acc[r][t]);
-            }
-        }
-    }
-    let mut out = [0.0; 4];
-    for r in 0..4 {
-        let c = &acc[r];
-        let mut s = ((c[0] + c[4]) + (c[1] + c[5])) + ((c[2] + c[6]) + (c[3] + c[7]));
-        for k in n8..len {
-            s += a[r][k] * b[k];
-        }
-        out[r] = s;
-    }
-    out
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    return simd::dot4(a, b);
+    #[allow(unreachable_code)]
+    portable::dot4(a, b)
 }
 
-/// `Σ_k a_k b_k` in eight interleaved partial sums of fused multiply–adds (an order the
-/// compiler vectorises into FMA instructions; the error model allows both).
+/// `Σ_k a_k b_k` (`a` at least as long as `b`; its first `b.len()` entries) in eight
+/// interleaved partial sums of fused multiply–adds, reduced as
+/// `((s₀ + s₄) + (s₁ + s₅)) + ((s₂ + s₆) + (s₃ + s₇))`, then the last `len mod 8` products
+/// added one by one (rounded product, rounded sum). The error model of the fast test allows
+/// any order; this one is fixed so that every build gives the same bits.
 #[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n8 = a.len() / 8 * 8;
-    let mut acc = [0.0f64; 8];
-    for (x, y) in a[..n8].chunks_exact(8).zip(b[..n8].chunks_exact(8)) {
-        for t in 0..8 {
-            acc[t] = x[t].mul_add(y[t], acc[t]);
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ))]
+    return simd::dot(a, b);
+    #[allow(unreachable_code)]
+    portable::dot(a, b)
+}
+
+/// The kernels in plain Rust: the definition of [`dot`] and [`dot4`] (what the vector
+/// kernels are tested against, bit for bit), and the kernels of builds without AVX2 and FMA.
+mod portable {
+    #[inline(always)]
+    pub(super) fn dot4(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
+        let len = b.len();
+        let n8 = len / 8 * 8;
+        let mut acc = [[0.0f64; 8]; 4];
+        for k in (0..n8).step_by(8) {
+            let y = &b[k..k + 8];
+            for (r, row) in a.iter().enumerate() {
+                let x = &row[k..k + 8];
+                for t in 0..8 {
+                    acc[r][t] = x[t].mul_add(y[t], acc[r][t]);
+                }
+            }
         }
+        let mut out = [0.0; 4];
+        for r in 0..4 {
+            let c = &acc[r];
+            let mut s = ((c[0] + c[4]) + (c[1] + c[5])) + ((c[2] + c[6]) + (c[3] + c[7]));
+            for k in n8..len {
+                s += a[r][k] * b[k];
+            }
+            out[r] = s;
+        }
+        out
     }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for k in n8..a.len() {
-        s += a[k] * b[k];
+
+    #[inline(always)]
+    pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let len = b.len();
+        let a = &a[..len];
+        let n8 = len / 8 * 8;
+        let mut acc = [0.0f64; 8];
+        for (x, y) in a[..n8].chunks_exact(8).zip(b[..n8].chunks_exact(8)) {
+            for t in 0..8 {
+                acc[t] = x[t].mul_add(y[t], acc[t]);
+            }
+        }
+        let mut s =
+            ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+        for k in n8..len {
+            s += a[k] * b[k];
+        }
+        s
     }
-    s
+}
+
+/// [`portable`]'s kernels in AVX2 vector registers, bit for bit: the partial sums `s₀…s₃` in
+/// one register and `s₄…s₇` in another, each lane one fused multiply–add per step
+/// (`_mm256_fmadd_pd` rounds `x·y + s` once, as `f64::mul_add`), the register sum giving
+/// `s₀ + s₄, …, s₃ + s₇`, then the same scalar steps. The compiler lays the plain form out
+/// across rows (shuffles), at about half the speed on `p = 199` gramians.
+///
+/// Memory safety: every load reads four `f64` at an offset `k` or `k + 4` with
+/// `k + 8 ≤ n8 ≤ len`, and every slice read is cut to `len` first (a slice index, checked),
+/// so no load leaves its slice.
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+mod simd {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd,
+    };
+
+    /// `((s₀ + s₄) + (s₁ + s₅)) + ((s₂ + s₆) + (s₃ + s₇))` of the two halves.
+    #[inline(always)]
+    fn reduce(lo: __m256d, hi: __m256d) -> f64 {
+        let mut v = [0.0f64; 4];
+        // SAFETY: `v` holds four f64 (the target features are enabled at compile time).
+        unsafe { _mm256_storeu_pd(v.as_mut_ptr(), _mm256_add_pd(lo, hi)) };
+        (v[0] + v[1]) + (v[2] + v[3])
+    }
+
+    #[inline(always)]
+    pub(super) fn dot4(a: [&[f64]; 4], b: &[f64]) -> [f64; 4] {
+        let len = b.len();
+        let n8 = len / 8 * 8;
+        let rows = a.map(|r| &r[..len]);
+        let (y, [x0, x1, x2, x3]) = (b.as_ptr(), rows.map(|r| r.as_ptr()));
+        // SAFETY: loads at `k` and `k + 4`, `k + 8 ≤ n8`, from slices of length `len ≥ n8`.
+        let acc = unsafe {
+            let z = _mm256_setzero_pd();
+            let mut acc = [z; 8];
+            let mut k = 0;
+            while k < n8 {
+                let (ylo, yhi) = (_mm256_loadu_pd(y.add(k)), _mm256_loadu_pd(y.add(k + 4)));
+                acc[0] = _mm256_fmadd_pd(_mm256_loadu_pd(x0.add(k)), ylo, acc[0]);
+                acc[1] = _mm256_fmadd_pd(_mm256_loadu_pd(x0.add(k + 4)), yhi, acc[1]);
+                acc[2] = _mm256_fmadd_pd(_mm256_loadu_pd(x1.add(k)), ylo, acc[2]);
+                acc[3] = _mm256_fmadd_pd(_mm256_loadu_pd(x1.add(k + 4)), yhi, acc[3]);
+                acc[4] = _mm256_fmadd_pd(_mm256_loadu_pd(x2.add(k)), ylo, acc[4]);
+                acc[5] = _mm256_fmadd_pd(_mm256_loadu_pd(x2.add(k + 4)), yhi, acc[5]);
+                acc[6] = _mm256_fmadd_pd(_mm256_loadu_pd(x3.add(k)), ylo, acc[6]);
+                acc[7] = _mm256_fmadd_pd(_mm256_loadu_pd(x3.add(k + 4)), yhi, acc[7]);
+                k += 8;
+            }
+            acc
+        };
+        let mut out = [0.0; 4];
+        for r in 0..4 {
+            let mut s = reduce(acc[2 * r], acc[2 * r + 1]);
+            for k in n8..len {
+                s += rows[r][k] * b[k];
+            }
+            out[r] = s;
+        }
+        out
+    }
+
+    #[inline(always)]
+    pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let len = b.len();
+        let a = &a[..len];
+        let n8 = len / 8 * 8;
+        let (x, y) = (a.as_ptr(), b.as_ptr());
+        // SAFETY: loads at `k` and `k + 4`, `k + 8 ≤ n8`, from slices of length `len ≥ n8`.
+        let (lo, hi) = unsafe {
+            let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+            let mut k = 0;
+            while k < n8 {
+                lo = _mm256_fmadd_pd(_mm256_loadu_pd(x.add(k)), _mm256_loadu_pd(y.add(k)), lo);
+                hi = _mm256_fmadd_pd(
+                    _mm256_loadu_pd(x.add(k + 4)),
+                    _mm256_loadu_pd(y.add(k + 4)),
+                    hi,
+                );
+                k += 8;
+            }
+            (lo, hi)
+        };
+        let mut s = reduce(lo, hi);
+        for k in n8..len {
+            s += a[k] * b[k];
+        }
+        s
+    }
 }
 
 /// Rump's fast test alone on an interval matrix (midpoint, radius as a Weyl perturbation):
@@ -341,19 +469,68 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// The kernels of this build (the vector ones where AVX2 and FMA are enabled) give the
+    /// bits of the plain definitions, on every length around the eight-lane steps and on
+    /// values of every scale, signed zeros, subnormals, infinities and NaN.
+    #[test]
+    fn kernels_are_their_definition_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let specials = [
+            0.0,
+            -0.0,
+            f64::from_bits(1),
+            -1e-310,
+            1e300,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        let mut value = |rng: &mut ChaCha8Rng| -> f64 {
+            if rng.gen_range(0..20) == 0 {
+                specials[rng.gen_range(0..specials.len())]
+            } else {
+                rng.gen_range(-1.0..1.0) * 10f64.powi(rng.gen_range(-30..30))
+            }
+        };
+        // A NaN's sign and payload depend on the operand order of the instruction (not a
+        // value: every test fails on any NaN alike), so NaNs compare as one.
+        let canon = |z: f64| {
+            if z.is_nan() {
+                f64::NAN.to_bits()
+            } else {
+                z.to_bits()
+            }
+        };
+        let bits = |v: &[f64]| v.iter().map(|&z| canon(z)).collect::<Vec<_>>();
+        for len in 0..=70 {
+            for _ in 0..50 {
+                let rows: Vec<Vec<f64>> = (0..5)
+                    .map(|_| (0..len).map(|_| value(&mut rng)).collect())
+                    .collect();
+                let a = [&rows[0][..], &rows[1][..], &rows[2][..], &rows[3][..]];
+                let b = &rows[4];
+                assert_eq!(bits(&dot4(a, b)), bits(&portable::dot4(a, b)), "len {len}");
+                assert_eq!(
+                    canon(dot(&rows[0], b)),
+                    canon(portable::dot(&rows[0], b)),
+                    "len {len}"
+                );
+            }
+        }
+    }
+
     /// The float Cholesky one row at a time (the form before four rows shared a pass).
     fn one_row_cholesky(l: &mut [f64], n: usize) -> Result<f64, (usize, f64)> {
         let mut least = f64::INFINITY;
         for j in 0..n {
             let rj: Vec<f64> = l[j * n..j * n + j].to_vec();
-            let pivot = l[j * n + j] - dot(&rj, &rj);
+            let pivot = l[j * n + j] - portable::dot(&rj, &rj);
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return Err((j, pivot));
             }
             least = least.min(pivot);
             l[j * n + j] = pivot.sqrt();
             for i in j + 1..n {
-                let x = (l[i * n + j] - dot(&l[i * n..i * n + j], &rj)) / l[j * n + j];
+                let x = (l[i * n + j] - portable::dot(&l[i * n..i * n + j], &rj)) / l[j * n + j];
                 if !x.is_finite() {
                     return Err((j, x));
                 }
@@ -363,13 +540,14 @@ mod tests {
         Ok(least)
     }
 
-    /// Four rows per pass give the same factor, pivots and failures, bit for bit, as one row
-    /// at a time (so every verdict of the fast test is unchanged), on positive definite,
-    /// nearly singular and indefinite matrices of sizes 1 … 41.
+    /// Four rows per pass, with this build's kernels, give the same factor, pivots and
+    /// failures, bit for bit, as one row at a time with the plain kernel (so every verdict of
+    /// the fast test is unchanged), on positive definite, nearly singular and indefinite
+    /// matrices of sizes 1 … 199, and with failures deep inside.
     #[test]
     fn four_rows_per_pass_are_bit_identical() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        for n in (1..=17).chain([29, 40, 41]) {
+        for n in (1..=17).chain([24, 29, 33, 40, 41, 64, 199]) {
             for shift in [1.0, 1e-12, -0.5] {
                 let b: Vec<f64> = (0..n * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
                 let mut a = vec![0.0; n * n];
@@ -380,11 +558,27 @@ mod tests {
                             + if i == j { shift } else { 0.0 };
                     }
                 }
-                let (mut x, mut y) = (a.clone(), a);
-                let (rx, ry) = (float_cholesky(&mut x, n), one_row_cholesky(&mut y, n));
-                assert_eq!(format!("{rx:?}"), format!("{ry:?}"), "n {n} shift {shift}");
-                let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&x), bits(&y), "n {n} shift {shift}");
+                // Also failures deep inside: an indefinite last pivot, and a NaN or an
+                // overflowing entry below the diagonal.
+                let mut last = a.clone();
+                last[n * n - 1] -= 2.0 * n as f64;
+                let mut variants = vec![(a.clone(), "plain"), (last, "last pivot")];
+                if n > 1 {
+                    let i = rng.gen_range(1..n);
+                    let j = rng.gen_range(0..i);
+                    for (bad, what) in [(f64::NAN, "NaN"), (1e300, "overflow")] {
+                        let mut v = a.clone();
+                        v[i * n + j] = bad;
+                        variants.push((v, what));
+                    }
+                }
+                for (a, what) in variants {
+                    let (mut x, mut y) = (a.clone(), a);
+                    let (rx, ry) = (float_cholesky(&mut x, n), one_row_cholesky(&mut y, n));
+                    assert_eq!(format!("{rx:?}"), format!("{ry:?}"), "n {n} {shift} {what}");
+                    let bits = |v: &[f64]| v.iter().map(|z| z.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&x), bits(&y), "n {n} shift {shift} {what}");
+                }
             }
         }
     }
