@@ -260,6 +260,16 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     portable::dot(a, b)
 }
 
+/// `s + a_k b_k + …` over `k = from … b.len() − 1`, one rounded product and one rounded sum
+/// per step: the last `len mod 8` terms of [`dot`] and [`dot4`].
+#[inline(always)]
+fn add_tail(mut s: f64, a: &[f64], b: &[f64], from: usize) -> f64 {
+    for (x, y) in a[from..b.len()].iter().zip(&b[from..]) {
+        s += x * y;
+    }
+    s
+}
+
 /// The kernels in plain Rust: the definition of [`dot`] and [`dot4`] (what the vector
 /// kernels are tested against, bit for bit), and the kernels of builds without AVX2 and FMA.
 mod portable {
@@ -277,16 +287,11 @@ mod portable {
                 }
             }
         }
-        let mut out = [0.0; 4];
-        for r in 0..4 {
+        std::array::from_fn(|r| {
             let c = &acc[r];
-            let mut s = ((c[0] + c[4]) + (c[1] + c[5])) + ((c[2] + c[6]) + (c[3] + c[7]));
-            for k in n8..len {
-                s += a[r][k] * b[k];
-            }
-            out[r] = s;
-        }
-        out
+            let s = ((c[0] + c[4]) + (c[1] + c[5])) + ((c[2] + c[6]) + (c[3] + c[7]));
+            super::add_tail(s, a[r], b, n8)
+        })
     }
 
     #[inline(always)]
@@ -300,12 +305,8 @@ mod portable {
                 acc[t] = x[t].mul_add(y[t], acc[t]);
             }
         }
-        let mut s =
-            ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-        for k in n8..len {
-            s += a[k] * b[k];
-        }
-        s
+        let s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+        super::add_tail(s, a, b, n8)
     }
 }
 
@@ -363,15 +364,7 @@ mod simd {
             }
             acc
         };
-        let mut out = [0.0; 4];
-        for r in 0..4 {
-            let mut s = reduce(acc[2 * r], acc[2 * r + 1]);
-            for k in n8..len {
-                s += rows[r][k] * b[k];
-            }
-            out[r] = s;
-        }
-        out
+        std::array::from_fn(|r| super::add_tail(reduce(acc[2 * r], acc[2 * r + 1]), rows[r], b, n8))
     }
 
     #[inline(always)]
@@ -395,11 +388,7 @@ mod simd {
             }
             (lo, hi)
         };
-        let mut s = reduce(lo, hi);
-        for k in n8..len {
-            s += a[k] * b[k];
-        }
-        s
+        super::add_tail(reduce(lo, hi), a, b, n8)
     }
 }
 
@@ -484,7 +473,7 @@ mod tests {
             f64::INFINITY,
             f64::NAN,
         ];
-        let mut value = |rng: &mut ChaCha8Rng| -> f64 {
+        let value = |rng: &mut ChaCha8Rng| -> f64 {
             if rng.gen_range(0..20) == 0 {
                 specials[rng.gen_range(0..specials.len())]
             } else {
