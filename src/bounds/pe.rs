@@ -81,11 +81,27 @@ pub fn pe_bounds(pb: &WindowProblem<'_>) -> PeBounds {
     } else {
         (est2, at2)
     };
-    let (s2, lower2) = near_extreme(&cover, false, true, est2_lo, at2)
+    // The witness at the float maximum first. Another start's witness is at most its own
+    // `λ_max`, so at most the float maximum (up to rounding): when the first is within
+    // [`NEAR_GAP`] of it, no other start can add more than that and none is searched.
+    let at_witness = mu2_lower_at(pb, start_of(at2));
+    let near = if est2_lo.is_finite() && at_witness >= est2_lo - NEAR_GAP * est2_lo.abs() {
+        vec![at2]
+    } else {
+        near_extreme(&cover, false, true, est2_lo, at2)
+    };
+    let (s2, lower2) = near
         .into_iter()
         .map(|k| {
             let s = start_of(k);
-            (s, mu2_lower_at(pb, s))
+            (
+                s,
+                if k == at2 {
+                    at_witness
+                } else {
+                    mu2_lower_at(pb, s)
+                },
+            )
         })
         .fold(
             (f64::NAN, f64::NEG_INFINITY),
@@ -315,6 +331,11 @@ fn scan_block(
     }
     true
 }
+
+/// Relative gap between the μ₂ witness at the float maximum and that maximum below which
+/// [`near_extreme`] is not run: other starts could raise the witness by less than this (on
+/// tier3 the search cost a third of the PE stage for nothing).
+const NEAR_GAP: f64 = 1e-12;
 
 /// Most starts tried for a Rayleigh side by [`near_extreme`].
 const NEAR_TIES: usize = 8;
