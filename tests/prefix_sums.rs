@@ -123,8 +123,10 @@ fn prefix_sums_enclose_exact_sums_tightly() {
                 now
             })
             .collect();
+        // Three edges, or seven (the float sums run in edge groups: uneven ones here).
+        let m = if case % 3 == 2 { 7 } else { 3 };
         let w: Vec<Vec<i64>> = (0..n)
-            .map(|_| (0..3).map(|_| rng.gen_range(0..300)).collect())
+            .map(|_| (0..m).map(|_| rng.gen_range(0..300)).collect())
             .collect();
         check(&format!("prefix-{case}"), &times, t, &w, 1e-12);
     }

@@ -133,12 +133,25 @@ impl WeightTable {
     /// them, with the storage form decided once per row rather than once per cell (for the
     /// loops over every cell of a large table).
     #[inline]
-    pub fn for_row(&self, i: usize, mut f: impl FnMut(usize, f64, f64, f64)) {
-        let cells = i * self.cols..(i + 1) * self.cols;
+    pub fn for_row(&self, i: usize, f: impl FnMut(usize, f64, f64, f64)) {
+        self.for_cells(i, 0..self.cols, f);
+    }
+
+    /// [`WeightTable::for_row`] over the edges `edges` of segment `i` only (`e` runs over
+    /// `edges`).
+    #[inline]
+    pub fn for_cells(
+        &self,
+        i: usize,
+        edges: std::ops::Range<usize>,
+        mut f: impl FnMut(usize, f64, f64, f64),
+    ) {
+        assert!(edges.end <= self.cols, "edge range within the table");
+        let cells = i * self.cols + edges.start..i * self.cols + edges.end;
         let nominal = &self.nominal[cells.clone()];
         match &self.ends {
             Ends::Ulp(code) => {
-                for (e, (&nu, &c)) in nominal.iter().zip(&code[cells]).enumerate() {
+                for (e, (&nu, &c)) in edges.zip(nominal.iter().zip(&code[cells])) {
                     let lo = if c == BELOW { next_down(nu) } else { nu };
                     let hi = if c == ABOVE { next_up(nu) } else { nu };
                     f(e, nu, lo, hi);
@@ -146,7 +159,7 @@ impl WeightTable {
             }
             Ends::Full { lo, hi } => {
                 let (lo, hi) = (&lo[cells.clone()], &hi[cells]);
-                for (e, ((&nu, &l), &h)) in nominal.iter().zip(lo).zip(hi).enumerate() {
+                for (e, ((&nu, &l), &h)) in edges.zip(nominal.iter().zip(lo).zip(hi)) {
                     f(e, nu, l, h);
                 }
             }
@@ -269,6 +282,12 @@ mod tests {
             }
         };
         by_row(&t, &rows.iter().collect::<Vec<_>>(), &noms);
+        let mut part = Vec::new();
+        t.for_cells(1, 1..3, |e, nu, lo, hi| part.push((e, nu, lo, hi)));
+        let want: Vec<_> = (1..3)
+            .map(|e| (e, noms[1][e], rows[1][e].inf(), rows[1][e].sup()))
+            .collect();
+        assert_eq!(part, want);
         // A band turns the table into the two-float form; every earlier cell survives.
         let band = vec![iv(0.5, 1.5), iv(x, next_up(x)), iv(3.0, 3.0)];
         t.push_row(&band, &[1.0, x, 3.0]);

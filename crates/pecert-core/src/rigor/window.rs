@@ -15,6 +15,7 @@
 
 use inari::Interval;
 
+use rayon::prelude::*;
 use std::sync::Arc;
 
 use crate::model::decimal::next_up;
@@ -92,18 +93,59 @@ fn float_prefix(w: &WeightTable, lengths: &[Interval]) -> Option<(Vec<f64>, Vec<
     if !(terms as f64 * U <= 0.1) {
         return None;
     }
+    // The rows of `S` (samples 0 … N) and of `E` (one per block of samples; one for N = 0).
+    let err_rows = if n == 0 { 1 } else { n.div_ceil(BLOCK) };
+    let mut s = vec![0.0f64; (n + 1) * m];
+    let mut err = vec![0.0f64; err_rows * m];
+    // Each edge's sums are its own: the edges are cut into groups summed in parallel, every
+    // group writing its columns of every row (the same values whatever the grouping).
+    let group = m.div_ceil(PREFIX_GROUPS).max(1);
+    let mut s_parts: Vec<Vec<&mut [f64]>> = (0..m.div_ceil(group)).map(|_| Vec::new()).collect();
+    let mut err_parts: Vec<Vec<&mut [f64]>> = (0..s_parts.len()).map(|_| Vec::new()).collect();
+    for (rows, parts) in [(&mut s, &mut s_parts), (&mut err, &mut err_parts)] {
+        for row in rows.chunks_mut(m.max(1)) {
+            for (g, cells) in row.chunks_mut(group).enumerate() {
+                parts[g].push(cells);
+            }
+        }
+    }
+    s_parts
+        .into_par_iter()
+        .zip(err_parts)
+        .enumerate()
+        .for_each(|(g, (s_rows, err_rows))| {
+            let edges = g * group..((g + 1) * group).min(m);
+            prefix_columns(w, lengths, edges, s_rows, err_rows);
+        });
+    Some((s, err))
+}
+
+/// Edge groups of [`float_prefix`] (enough for the threads of a small machine; each group
+/// is a few hundred edges on large inputs).
+const PREFIX_GROUPS: usize = 4;
+
+/// [`float_prefix`] for the edges `edges`: `s_rows[i]` receives `S_i` and `err_rows[b]` the
+/// bound of block `b`, of these edges.
+fn prefix_columns(
+    w: &WeightTable,
+    lengths: &[Interval],
+    edges: std::ops::Range<usize>,
+    mut s_rows: Vec<&mut [f64]>,
+    mut err_rows: Vec<&mut [f64]>,
+) {
+    let n = w.rows();
+    let terms = 4 * n + 8;
     let factor = 1.0 + 4.0 * (terms + 2) as f64 * U;
     let floor = (terms + 2) as f64 * f64::MIN_POSITIVE;
-    let blocks = n / BLOCK + 1;
-    let mut s = Vec::with_capacity((n + 1) * m);
-    let mut err = Vec::with_capacity(blocks * m);
-    let (mut hi, mut lo, mut bound) = (vec![0.0f64; m], vec![0.0f64; m], vec![0.0f64; m]);
-    s.extend_from_slice(&hi);
-    for k in 0..n {
-        let h = lengths[k];
+    let (e0, k) = (edges.start, edges.len());
+    let (mut hi, mut lo, mut bound) = (vec![0.0f64; k], vec![0.0f64; k], vec![0.0f64; k]);
+    for i in 0..n {
+        let h = lengths[i];
         let eta = h.mid();
         let (h_sup, dh) = (h.sup(), next_up((h.sup() - eta).max(eta - h.inf())));
-        w.for_row(k, |e, nu, w_lo, w_hi| {
+        let row = &mut *s_rows[i + 1];
+        w.for_cells(i, edges.clone(), |e, nu, w_lo, w_hi| {
+            let e = e - e0;
             let dw = (w_hi - nu).max(nu - w_lo);
             let p = nu * eta;
             // TwoSum: a + b = sum + t exactly.
@@ -113,20 +155,17 @@ fn float_prefix(w: &WeightTable, lengths: &[Interval]) -> Option<(Vec<f64>, Vec<
             hi[e] = sum;
             lo[e] += t;
             bound[e] += dw * h_sup + nu * dh + U * p + U * lo[e].abs();
-            s.push(hi[e] + lo[e]);
+            row[e] = hi[e] + lo[e];
         });
-        if (k + 1) % BLOCK == 0 || k + 1 == n {
-            // The block of samples k+1−BLOCK+1 … k+1 (and sample 0 with the first block).
-            for e in 0..m {
-                let total = bound[e] + U * s[(k + 1) * m + e].abs();
-                err.push(next_up(total * factor) + floor);
+        if (i + 1) % BLOCK == 0 || i + 1 == n {
+            // The block of samples i+1−BLOCK+1 … i+1 (and sample 0 with the first block).
+            let out = &mut *err_rows[i / BLOCK];
+            for e in 0..k {
+                let total = bound[e] + U * row[e].abs();
+                out[e] = next_up(total * factor) + floor;
             }
         }
     }
-    if n == 0 {
-        err.extend(std::iter::repeat_n(0.0, m));
-    }
-    Some((s, err))
 }
 
 impl CumulativeIntegrals {
