@@ -1205,48 +1205,46 @@ impl<'a> Search<'a> {
     }
 
     /// One neighbour of the local search against the incumbent `best`: at the incumbent's
-    /// window `window` (quick pass) or over all windows (full pass, `None`). Returns the
-    /// neighbour's optimised incumbent when it beats `best`, and whether its branch and bound
-    /// ran (the neighbour then counts as fully judged).
+    /// window `window` (quick pass: the neighbour's fully scanned pair at that window when it
+    /// beats `best`) or over all windows (full pass, `None`: the neighbour's optimised
+    /// incumbent when it beats `best`). Returns that incumbent, and whether the branch and
+    /// bound over all windows ran (the neighbour then counts as fully judged).
     fn judge(&mut self, tf: &TreeF, window: Option<usize>, best: Best) -> (Option<Best>, bool) {
         let none = HashSet::new();
-        let start = match window {
-            Some(j) => {
-                let floor = best.rate;
-                let r = if self.range_bound(tf, j, j, floor) > floor {
-                    self.scan(tf, j, floor)
-                } else {
-                    None
-                };
-                match r {
-                    Some(r) if r > floor => Some(Best {
-                        rate: r,
-                        at: Some((0, j)),
-                    }),
-                    _ => None,
-                }
-            }
-            None => Some(Best {
-                rate: best.rate,
-                at: None,
-            }),
+        if let Some(j) = window {
+            let floor = best.rate;
+            let r = if self.range_bound(tf, j, j, floor) > floor {
+                self.scan(tf, j, floor)
+            } else {
+                None
+            };
+            let better = r.filter(|&r| r > floor).map(|rate| Best {
+                rate,
+                at: Some((0, j)),
+            });
+            return (better, false);
+        }
+        let start = Best {
+            rate: best.rate,
+            at: None,
         };
-        let Some(b) = start else {
-            return (None, false);
-        };
-        let b = self.branch_and_bound(std::slice::from_ref(tf), b, &none);
+        let b = self.branch_and_bound(std::slice::from_ref(tf), start, &none);
         let better = (b.at.is_some() && b.rate > best.rate).then_some(b);
         (better, true)
     }
 
-    /// Local search from `start`: accept the first edge swap whose tree (windows optimised)
-    /// beats the incumbent, until no swap does. Two kinds of pass over the swaps: a *quick*
-    /// pass judges a neighbour at the incumbent's window only (one bound, at most one scan);
-    /// once a quick pass finds nothing, a *full* pass runs each neighbour's branch and bound
-    /// over all windows. An improvement found by either is accepted (with its windows
-    /// optimised) and the quick passes resume; the search ends after a full pass without
-    /// improvement, so the answer is a local optimum over all windows as before (unless a cap
-    /// or the work budget stopped it). A tree is judged at most once per kind of pass (the
+    /// Local search from `start`: accept the first edge swap whose tree beats the incumbent,
+    /// until no swap does. Two kinds of pass over the swaps: a *quick* pass judges a
+    /// neighbour at the incumbent's window only (one bound, at most one scan), and an
+    /// improvement it finds is accepted at that window (a fully scanned pair); once a quick
+    /// pass finds nothing, the current tree's window is optimised (its branch and bound over
+    /// all windows), and if that moves the incumbent the quick passes resume at the new
+    /// window; otherwise a *full* pass runs each neighbour's branch and bound over all
+    /// windows, whose improvement is accepted with its windows optimised. The search ends
+    /// after a full pass without improvement, so the answer is a local optimum over all
+    /// windows (unless a cap or the work budget stopped it). Optimising the windows only
+    /// when the quick passes stall, not after every accepted swap, halved the search on
+    /// tier2 (same answer). A tree is judged at most once per kind of pass (the
     /// incumbent only rises). Returns the final tree, the number of distinct trees examined,
     /// and the final tree's incumbent (tree index 0).
     ///
@@ -1344,6 +1342,15 @@ impl<'a> Search<'a> {
                 }
             }
             if window.is_some() {
+                // No neighbour beats the incumbent at its window: the window of the current
+                // tree is optimised first (its pair may be improved there alone); if that
+                // moves it, the quick passes resume at the new window.
+                let tuned = self.branch_and_bound(std::slice::from_ref(&cur), best, &none);
+                full_seen.insert(cur.edges.clone());
+                if tuned.at.is_some() && tuned.rate > best.rate {
+                    best = tuned;
+                    continue;
+                }
                 quick = false;
                 continue;
             }
