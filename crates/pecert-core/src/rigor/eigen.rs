@@ -409,34 +409,59 @@ pub fn sturm_extreme(d: &[f64], e: &[f64], largest: bool) -> f64 {
         hi = hi.max(d[i] + r);
     }
     let tiny = f64::MIN_POSITIVE / f64::EPSILON;
-    // Eigenvalues strictly below `x`.
-    let below = |x: f64| -> usize {
-        let mut count = 0;
-        let mut q = 1.0;
+    // Eigenvalues strictly below each of the three points (three independent chains of
+    // divisions in one loop, so they overlap; each count exactly as on its own).
+    let below3 = |x: [f64; 3]| -> [usize; 3] {
+        let mut count = [0; 3];
+        let mut q = [1.0; 3];
         for i in 0..n {
-            let off = if i > 0 { e2[i - 1] / q } else { 0.0 };
-            q = d[i] - x - off;
-            if q.abs() < tiny {
-                q = -tiny;
-            }
-            if q < 0.0 {
-                count += 1;
+            for k in 0..3 {
+                let off = if i > 0 { e2[i - 1] / q[k] } else { 0.0 };
+                q[k] = d[i] - x[k] - off;
+                if q[k].abs() < tiny {
+                    q[k] = -tiny;
+                }
+                if q[k] < 0.0 {
+                    count[k] += 1;
+                }
             }
         }
         count
     };
     let tol = 2.0 * f64::EPSILON;
-    for _ in 0..200 {
+    // Bisection, two levels per pass: the midpoint and both midpoints of the next level are
+    // counted together, then the two steps are taken as one at a time would take them (the
+    // same points, the same tests, the same end), in the time of about one count.
+    let stop = |lo: f64, hi: f64, mid: f64| {
+        !(mid > lo && mid < hi) || hi - lo <= tol * lo.abs().max(hi.abs())
+    };
+    let upper_half = |c: usize| (!largest && c >= 1) || (largest && c >= n);
+    let mut levels = 0;
+    while levels < 200 {
         let mid = 0.5 * (lo + hi);
-        if !(mid > lo && mid < hi) || hi - lo <= tol * lo.abs().max(hi.abs()) {
+        if stop(lo, hi, mid) {
             break;
         }
-        let c = below(mid);
-        if (!largest && c >= 1) || (largest && c >= n) {
+        let (left, right) = (0.5 * (lo + mid), 0.5 * (mid + hi));
+        let [c, c_left, c_right] = below3([mid, left, right]);
+        let next = if upper_half(c) {
+            hi = mid;
+            c_left
+        } else {
+            lo = mid;
+            c_right
+        };
+        levels += 1;
+        let mid = 0.5 * (lo + hi);
+        if levels >= 200 || stop(lo, hi, mid) {
+            break;
+        }
+        if upper_half(next) {
             hi = mid;
         } else {
             lo = mid;
         }
+        levels += 1;
     }
     0.5 * (lo + hi) * scale
 }
@@ -689,6 +714,95 @@ pub fn lambda_max(a_mat: &IMatrix) -> EigenBound {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// [`sturm_extreme`] one level at a time (its form before two levels shared a pass).
+    fn sturm_one_level(d: &[f64], e: &[f64], largest: bool) -> f64 {
+        let n = d.len();
+        let big = d.iter().chain(e).fold(0.0f64, |a, x| a.max(x.abs()));
+        if big == 0.0 || n == 0 {
+            return if n == 0 { f64::NAN } else { 0.0 };
+        }
+        let scale = 2f64.powi(big.log2().floor() as i32);
+        let d: Vec<f64> = d.iter().map(|x| x / scale).collect();
+        let e2: Vec<f64> = e.iter().map(|x| (x / scale) * (x / scale)).collect();
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..n {
+            let r = if i > 0 { (e2[i - 1]).sqrt() } else { 0.0 }
+                + if i + 1 < n { e2[i].sqrt() } else { 0.0 };
+            lo = lo.min(d[i] - r);
+            hi = hi.max(d[i] + r);
+        }
+        let tiny = f64::MIN_POSITIVE / f64::EPSILON;
+        let below = |x: f64| -> usize {
+            let (mut count, mut q) = (0, 1.0);
+            for i in 0..n {
+                let off = if i > 0 { e2[i - 1] / q } else { 0.0 };
+                q = d[i] - x - off;
+                if q.abs() < tiny {
+                    q = -tiny;
+                }
+                if q < 0.0 {
+                    count += 1;
+                }
+            }
+            count
+        };
+        let tol = 2.0 * f64::EPSILON;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if !(mid > lo && mid < hi) || hi - lo <= tol * lo.abs().max(hi.abs()) {
+                break;
+            }
+            let c = below(mid);
+            if (!largest && c >= 1) || (largest && c >= n) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi) * scale
+    }
+
+    /// Two bisection levels per pass end where one level at a time ends, bit for bit: on
+    /// random tridiagonals of sizes 1 … 40, with zero couplings, clustered and widely scaled
+    /// diagonals, both extremes.
+    #[test]
+    fn two_levels_per_pass_are_bit_identical() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for n in 1..=40 {
+            for case in 0..12 {
+                let d: Vec<f64> = (0..n)
+                    .map(|_| match case % 4 {
+                        0 => rng.gen_range(-1.0..1.0),
+                        1 => 1.0 + 1e-13 * rng.gen_range(-1.0..1.0),
+                        2 => rng.gen_range(0.0..1.0) * 10f64.powi(rng.gen_range(-20..20)),
+                        _ => 0.0,
+                    })
+                    .collect();
+                let e: Vec<f64> = (0..n)
+                    .map(|i| {
+                        if i + 1 == n || rng.gen_range(0..5) == 0 {
+                            0.0
+                        } else {
+                            rng.gen_range(-1.0..1.0) * 10f64.powi(rng.gen_range(-8..3))
+                        }
+                    })
+                    .collect();
+                for largest in [false, true] {
+                    let (x, y) = (
+                        sturm_extreme(&d, &e, largest),
+                        sturm_one_level(&d, &e, largest),
+                    );
+                    assert!(
+                        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                        "n {n} case {case} largest {largest}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn jacobi_pairs_values_with_vectors_on_repeated_eigenvalues() {
