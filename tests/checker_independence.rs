@@ -43,6 +43,8 @@ fn the_checker_and_the_core_depend_only_on_the_trusted_crates() {
             "csv",
             "inari",
             "libc",
+            // Already in this tree through csv-core and serde_json; named for the line ends.
+            "memchr",
             "nalgebra",
             "rayon",
             "serde",

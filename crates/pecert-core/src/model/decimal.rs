@@ -204,29 +204,23 @@ impl Numeral<'_> {
         })
     }
 
-    /// [`Numeral::significand`] as a `u64` when it has at most 19 digits (no allocation).
+    /// [`Numeral::significand`] as a `u64` when it has at most 19 digits (no allocation):
+    /// the leading and trailing zeros found first (byte scans), then the digits between them
+    /// accumulated without a test per digit (19 digits stay below `2⁶⁴`).
     fn small_significand(&self) -> Option<(u64, i64)> {
-        let digits = self.int.bytes().chain(self.frac.bytes());
-        let (mut m, mut len, mut zeros) = (0u64, 0usize, 0i64);
-        for d in digits.map(|b| u64::from(b - b'0')) {
-            if d == 0 {
-                if len > 0 {
-                    zeros += 1; // a trailing zero, unless a nonzero digit follows
-                }
-                continue;
-            }
-            // The pending zeros are inside the significand.
-            for _ in 0..zeros {
-                m = m.checked_mul(10)?;
-            }
-            len += zeros as usize + 1;
-            zeros = 0;
-            if len > 19 {
-                return None;
-            }
-            m = m.checked_mul(10)?.checked_add(d)?;
+        let (int, frac) = (self.int.as_bytes(), self.frac.as_bytes());
+        let digits = || int.iter().chain(frac).copied();
+        let first = digits().position(|c| c != b'0')?;
+        let trailing = digits().rev().position(|c| c != b'0')?;
+        let len = int.len() + frac.len() - first - trailing;
+        if len > 19 {
+            return None;
         }
-        (len > 0).then(|| (m, self.exp - self.frac.len() as i64 + zeros))
+        let m = digits()
+            .skip(first)
+            .take(len)
+            .fold(0u64, |m, c| m * 10 + u64::from(c - b'0'));
+        Some((m, self.exp - frac.len() as i64 + trailing as i64))
     }
 }
 
@@ -440,6 +434,8 @@ pub fn next_up(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn exact_decimals_are_points() {
@@ -617,6 +613,33 @@ mod tests {
 
     /// The `u128` path against the big-integer path, on the CSV-like numerals it serves
     /// (up to 19 digits, small exponents) and on the edges of where it gives up.
+    #[test]
+    fn small_significand_is_the_significand() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let digit = |rng: &mut ChaCha8Rng| {
+            // Zeros often, so that leading, inner and trailing runs occur.
+            if rng.gen_range(0..3) == 0 {
+                '0'
+            } else {
+                char::from(b'0' + rng.gen_range(0..10u8))
+            }
+        };
+        for _ in 0..20_000 {
+            let int: String = (0..rng.gen_range(0..12)).map(|_| digit(&mut rng)).collect();
+            let frac: String = (0..rng.gen_range(0..24)).map(|_| digit(&mut rng)).collect();
+            if int.is_empty() && frac.is_empty() {
+                continue;
+            }
+            let text = format!("{int}.{frac}e{}", rng.gen_range(-30..30));
+            let n = split_numeral(&text).expect("a numeral");
+            let want = n
+                .significand()
+                .filter(|(sig, _)| sig.len() <= 19)
+                .map(|(sig, e)| (sig.parse::<u64>().expect("19 digits fit"), e));
+            assert_eq!(n.small_significand(), want, "{text}");
+        }
+    }
+
     #[test]
     fn small_comparison_agrees_with_big_integers() {
         let mut next = xorshift(0x2545_f491_4f6c_dd1d);

@@ -322,11 +322,19 @@ fn store_batch(
         batch
             .par_iter()
             .map(|(rec, line)| {
+                // The record's bytes checked as UTF-8 once (its cells are cut at ASCII
+                // delimiters, so each is then a `str` too); cell by cell only to name a
+                // column that is not.
+                let all = std::str::from_utf8(rec.as_slice()).ok();
                 let exact = rec
-                    .get(layout.t)
-                    .and_then(|raw| std::str::from_utf8(raw).ok())
+                    .range(layout.t)
+                    .and_then(|r| all.map(|a| &a[r]))
                     .and_then(SmallDecimal::parse);
-                (row.time(rec, *line), exact, row.weights(rec, *line))
+                (
+                    row.time(rec, all, *line),
+                    exact,
+                    row.weights(rec, all, *line),
+                )
             })
             .collect()
     };
@@ -403,16 +411,26 @@ struct RowParser<'a> {
 
 impl RowParser<'_> {
     /// Cell `k` of `rec` (at `line`) as a time or weight.
-    fn cell(&self, rec: &csv::ByteRecord, line: usize, k: usize) -> Result<Decimal, InputError> {
-        let raw = rec.get(k).unwrap_or_default();
-        let text = std::str::from_utf8(raw).map_err(|_| {
-            InputError::line(
-                self.file,
-                line,
-                None,
-                format!("column `{}` is not valid UTF-8", excerpt(&self.names[k])),
-            )
-        })?;
+    /// `all`: the record's bytes as a `str`, when they are valid UTF-8.
+    fn cell(
+        &self,
+        rec: &csv::ByteRecord,
+        all: Option<&str>,
+        line: usize,
+        k: usize,
+    ) -> Result<Decimal, InputError> {
+        let text = match (all, rec.range(k)) {
+            (Some(all), Some(r)) => &all[r],
+            (Some(_), None) => "",
+            (None, _) => std::str::from_utf8(rec.get(k).unwrap_or_default()).map_err(|_| {
+                InputError::line(
+                    self.file,
+                    line,
+                    None,
+                    format!("column `{}` is not valid UTF-8", excerpt(&self.names[k])),
+                )
+            })?,
+        };
         parse_cell(text, k == self.layout.t).map_err(|msg| {
             InputError::line(
                 self.file,
@@ -424,8 +442,13 @@ impl RowParser<'_> {
     }
 
     /// The row's time.
-    fn time(&self, rec: &csv::ByteRecord, line: usize) -> Result<Decimal, InputError> {
-        self.cell(rec, line, self.layout.t)
+    fn time(
+        &self,
+        rec: &csv::ByteRecord,
+        all: Option<&str>,
+        line: usize,
+    ) -> Result<Decimal, InputError> {
+        self.cell(rec, all, line, self.layout.t)
     }
 
     /// The row's weight enclosures and nominal weights, in edge order.
@@ -433,6 +456,7 @@ impl RowParser<'_> {
     fn weights(
         &self,
         rec: &csv::ByteRecord,
+        all: Option<&str>,
         line: usize,
     ) -> Result<(Vec<Interval>, Vec<f64>), InputError> {
         let edges = self.layout.cols.len();
@@ -441,12 +465,15 @@ impl RowParser<'_> {
         for cols in &self.layout.cols {
             match *cols {
                 Cols::One(k) => {
-                    let d = self.cell(rec, line, k)?;
+                    let d = self.cell(rec, all, line, k)?;
                     w.push(clamp_nonneg(d.enclosure));
                     nom.push(d.nearest.max(0.0) + 0.0);
                 }
                 Cols::LoHi(klo, khi) => {
-                    let (lo, hi) = (self.cell(rec, line, klo)?, self.cell(rec, line, khi)?);
+                    let (lo, hi) = (
+                        self.cell(rec, all, line, klo)?,
+                        self.cell(rec, all, line, khi)?,
+                    );
                     // Rounding to nearest is monotone, so nearest(lo) > nearest(hi) proves
                     // lo > hi; when the nearest values tie, the hull below still holds both.
                     if lo.nearest > hi.nearest {
@@ -582,13 +609,11 @@ impl<R: std::io::Read> std::io::Read for LineLog<R> {
         if n == 0 && !buf.is_empty() {
             self.at_end = true;
         }
-        for (i, &b) in buf[..n].iter().enumerate() {
-            if b == b'\n' || b == b'\r' {
-                let at = self.offset + i as u64;
-                self.terminators.push(at);
-                if b == b'\n' {
-                    self.newlines.push(at);
-                }
+        for i in memchr::memchr2_iter(b'\n', b'\r', &buf[..n]) {
+            let at = self.offset + i as u64;
+            self.terminators.push(at);
+            if buf[i] == b'\n' {
+                self.newlines.push(at);
             }
         }
         let keep = HEAD_BYTES.saturating_sub(self.head.len()).min(n);
