@@ -215,10 +215,7 @@ fn tridiagonalize_keeping(
         }
         // w = βAv over the trailing block (kept symmetric in full: contiguous rows).
         let vt = &v[k + 1..n];
-        for i in k + 1..n {
-            let row = &a[i * n + k + 1..(i + 1) * n];
-            w[i] = beta * row.iter().zip(vt).map(|(x, y)| x * y).sum::<f64>();
-        }
+        trailing_matvec(a, n, k + 1, vt, beta, &mut w);
         let vw: f64 = (k + 1..n).map(|i| v[i] * w[i]).sum();
         let half = 0.5 * beta * vw;
         for i in k + 1..n {
@@ -238,6 +235,33 @@ fn tridiagonalize_keeping(
     }
     if n > 0 {
         e[n - 1] = 0.0;
+    }
+}
+
+/// `w_i = β · Σ_j a_ij v_j` for the rows `i ≥ from` of the row-major `n × n` matrix `a`, over
+/// its columns `j ≥ from` (`v` holds those `n − from` entries): each row's sum in column
+/// order from `−0` (what `Iterator::sum` of `f64` computes), four rows per pass so that their
+/// four chains of additions overlap — the same sums, bit for bit, as one row at a time.
+fn trailing_matvec(a: &[f64], n: usize, from: usize, v: &[f64], beta: f64, w: &mut [f64]) {
+    let cols = from..n;
+    let row = |i: usize| &a[i * n + cols.start..i * n + cols.end];
+    let mut i = from;
+    while i + 4 <= n {
+        let (r0, r1, r2, r3) = (row(i), row(i + 1), row(i + 2), row(i + 3));
+        let mut s = [-0.0f64; 4];
+        for (j, &vj) in v.iter().enumerate() {
+            s[0] += r0[j] * vj;
+            s[1] += r1[j] * vj;
+            s[2] += r2[j] * vj;
+            s[3] += r3[j] * vj;
+        }
+        for (t, &st) in s.iter().enumerate() {
+            w[i + t] = beta * st;
+        }
+        i += 4;
+    }
+    for i in i..n {
+        w[i] = beta * row(i).iter().zip(v).map(|(x, y)| x * y).sum::<f64>();
     }
 }
 
@@ -763,6 +787,35 @@ mod tests {
             }
         }
         0.5 * (lo + hi) * scale
+    }
+
+    /// The trailing matrix–vector product four rows at a time is `Iterator::sum` row by row,
+    /// bit for bit (signed zeros included), on random, sparse and all-zero rows.
+    #[test]
+    fn four_row_matvec_is_the_row_sums() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        for n in 1..=33 {
+            for case in 0..6 {
+                let value = |rng: &mut ChaCha8Rng| match case {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 if rng.gen_range(0..3) > 0 => 0.0,
+                    _ => rng.gen_range(-1.0..1.0) * 10f64.powi(rng.gen_range(-5..5)),
+                };
+                let a: Vec<f64> = (0..n * n).map(|_| value(&mut rng)).collect();
+                for from in 0..n {
+                    let v: Vec<f64> = (from..n).map(|_| value(&mut rng)).collect();
+                    let beta = rng.gen_range(0.5..2.0);
+                    let mut w = vec![f64::NAN; n];
+                    trailing_matvec(&a, n, from, &v, beta, &mut w);
+                    for i in from..n {
+                        let row = &a[i * n + from..(i + 1) * n];
+                        let want = beta * row.iter().zip(&v).map(|(x, y)| x * y).sum::<f64>();
+                        assert_eq!(w[i].to_bits(), want.to_bits(), "n {n} case {case} row {i}");
+                    }
+                }
+            }
+        }
     }
 
     /// Two bisection levels per pass end where one level at a time ends, bit for bit: on
