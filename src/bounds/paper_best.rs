@@ -369,8 +369,11 @@ struct TreeF {
     /// A hash of `edges`: the tree's part of a [`ProbeKey`].
     id: u64,
     p: usize,
-    /// Nonzeros `(row, ±1)` of each graph edge's column `r_e`.
-    cols: Vec<Vec<(usize, f64)>>,
+    /// The terms of `M = Σ_e w_e r_e r_eᵀ`'s lower triangle, edge by edge: for edge `e`,
+    /// `terms[ends[e]..ends[e + 1]]` holds `(a·p + b, r_ae r_be)` for the nonzeros `a ≥ b`
+    /// of `r_e` (rows ascending, then `b` ascending up to `a`).
+    terms: Vec<(u32, f64)>,
+    ends: Vec<usize>,
     /// `2 k λ_min(Λ)` and `k √p λ_max(Λ)`: `q = c1 μ₁ / (1 + c2 μ₂)²`.
     c1: f64,
     c2: f64,
@@ -446,17 +449,16 @@ impl TreeF {
     /// triangle is left as it was (every reader takes the lower one).
     fn gramian(&self, w: &[f64], m: &mut [f64]) {
         let p = self.p;
-        m[..p * p].iter_mut().for_each(|x| *x = 0.0);
-        for (e, col) in self.cols.iter().enumerate() {
-            let we = w[e];
+        let m = &mut m[..p * p];
+        m.iter_mut().for_each(|x| *x = 0.0);
+        for (e, &we) in w.iter().enumerate().take(self.ends.len() - 1) {
             if we == 0.0 {
                 continue;
             }
-            // `col` is sorted by row: `b ≤ a` are the entries up to `a`'s own.
-            for (i, &(a, sa)) in col.iter().enumerate() {
-                for &(b, sb) in &col[..=i] {
-                    m[a * p + b] += we * sa * sb;
-                }
+            // `s = ±1`, so `we · s` is exact: the same sums, in the same order, as
+            // `we · r_ae · r_be` over the nonzeros of `r_e`.
+            for &(k, s) in &self.terms[self.ends[e]..self.ends[e + 1]] {
+                m[k as usize] += we * s;
             }
         }
     }
@@ -795,7 +797,7 @@ impl<'a> Search<'a> {
         let graph = &self.net.graph;
         let coords = TreeCoords::new(graph, &edges);
         let p = coords.p();
-        let cols = (0..graph.m())
+        let cols: Vec<Vec<(usize, f64)>> = (0..graph.m())
             .map(|e| {
                 (0..p)
                     .filter(|&a| coords.r[a][e] != 0)
@@ -811,11 +813,22 @@ impl<'a> Search<'a> {
             edges.hash(&mut h);
             h.finish()
         };
+        let (mut terms, mut ends) = (Vec::new(), vec![0]);
+        for col in &cols {
+            // `col` is sorted by row: `b ≤ a` are the entries up to `a`'s own.
+            for (i, &(a, sa)) in col.iter().enumerate() {
+                for &(b, sb) in &col[..=i] {
+                    terms.push(((a * p + b) as u32, sa * sb));
+                }
+            }
+            ends.push(terms.len());
+        }
         let mut t = TreeF {
             edges,
             id,
             p,
-            cols,
+            terms,
+            ends,
             c1: 2.0 * self.k * lmin,
             c2: self.k * (p as f64).sqrt() * lmax,
             period_extremes: None,
