@@ -417,21 +417,10 @@ pub fn float_extremes_lower(m: &[f64], p: usize, lo: bool, hi: bool) -> (f64, f6
 /// overflow nor underflow on scale.
 pub fn sturm_extreme(d: &[f64], e: &[f64], largest: bool) -> f64 {
     let n = d.len();
-    let big = d.iter().chain(e).fold(0.0f64, |a, x| a.max(x.abs()));
-    if big == 0.0 || n == 0 {
-        return if n == 0 { f64::NAN } else { 0.0 };
-    }
-    let k = big.log2().floor() as i32;
-    let scale = 2f64.powi(k);
-    let d: Vec<f64> = d.iter().map(|x| x / scale).collect();
-    let e2: Vec<f64> = e.iter().map(|x| (x / scale) * (x / scale)).collect();
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..n {
-        let r = if i > 0 { (e2[i - 1]).sqrt() } else { 0.0 }
-            + if i + 1 < n { e2[i].sqrt() } else { 0.0 };
-        lo = lo.min(d[i] - r);
-        hi = hi.max(d[i] + r);
-    }
+    let (d, e2, scale, mut lo, mut hi) = match sturm_setup(d, e) {
+        Ok(s) => s,
+        Err(v) => return v,
+    };
     let tiny = f64::MIN_POSITIVE / f64::EPSILON;
     // Eigenvalues strictly below each of the three points (three independent chains of
     // divisions in one loop, so they overlap; each count exactly as on its own).
@@ -488,6 +477,30 @@ pub fn sturm_extreme(d: &[f64], e: &[f64], largest: bool) -> f64 {
         levels += 1;
     }
     0.5 * (lo + hi) * scale
+}
+
+/// The scaled problem of [`sturm_extreme`]: the diagonal over the power of two `scale`, the
+/// squared couplings over `scale²`, and Gershgorin's interval `[lo, hi]` of the scaled
+/// matrix, as `(d, e², scale, lo, hi)`; `Err` with the answer itself for `n = 0` (NaN) and for
+/// the zero matrix (0).
+#[allow(clippy::type_complexity)]
+fn sturm_setup(d: &[f64], e: &[f64]) -> Result<(Vec<f64>, Vec<f64>, f64, f64, f64), f64> {
+    let n = d.len();
+    let big = d.iter().chain(e).fold(0.0f64, |a, x| a.max(x.abs()));
+    if big == 0.0 || n == 0 {
+        return Err(if n == 0 { f64::NAN } else { 0.0 });
+    }
+    let scale = 2f64.powi(big.log2().floor() as i32);
+    let d: Vec<f64> = d.iter().map(|x| x / scale).collect();
+    let e2: Vec<f64> = e.iter().map(|x| (x / scale) * (x / scale)).collect();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..n {
+        let r = if i > 0 { (e2[i - 1]).sqrt() } else { 0.0 }
+            + if i + 1 < n { e2[i].sqrt() } else { 0.0 };
+        lo = lo.min(d[i] - r);
+        hi = hi.max(d[i] + r);
+    }
+    Ok((d, e2, scale, lo, hi))
 }
 
 /// `y ← Q y` for the reflectors kept by [`tridiagonalize_keeping`]: `H_0(H_1(⋯ H_{n−2} y))`,
@@ -742,22 +755,14 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// [`sturm_extreme`] one level at a time (its form before two levels shared a pass).
+    /// (The scaling and Gershgorin's interval are shared, [`sturm_setup`]: the bisection is
+    /// what is compared.)
     fn sturm_one_level(d: &[f64], e: &[f64], largest: bool) -> f64 {
         let n = d.len();
-        let big = d.iter().chain(e).fold(0.0f64, |a, x| a.max(x.abs()));
-        if big == 0.0 || n == 0 {
-            return if n == 0 { f64::NAN } else { 0.0 };
-        }
-        let scale = 2f64.powi(big.log2().floor() as i32);
-        let d: Vec<f64> = d.iter().map(|x| x / scale).collect();
-        let e2: Vec<f64> = e.iter().map(|x| (x / scale) * (x / scale)).collect();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..n {
-            let r = if i > 0 { (e2[i - 1]).sqrt() } else { 0.0 }
-                + if i + 1 < n { e2[i].sqrt() } else { 0.0 };
-            lo = lo.min(d[i] - r);
-            hi = hi.max(d[i] + r);
-        }
+        let (d, e2, scale, mut lo, mut hi) = match sturm_setup(d, e) {
+            Ok(s) => s,
+            Err(v) => return v,
+        };
         let tiny = f64::MIN_POSITIVE / f64::EPSILON;
         let below = |x: f64| -> usize {
             let (mut count, mut q) = (0, 1.0);
