@@ -34,8 +34,8 @@ use crate::model::Graph;
 use crate::rigor::mr::NonNegMr;
 use crate::rigor::scalar::point;
 use crate::rigor::settle::{
-    lower_by_product, lower_window, norm_estimate, norm_estimate_frobenius, proves_below,
-    SettleGrid, Sliding, MAX_SUBSTEPS,
+    lower_by_product, lower_window, norm_below, norm_estimate_frobenius, proves_below, SettleGrid,
+    Sliding, MAX_SUBSTEPS,
 };
 use crate::rigor::transition::HeldFactors;
 use crate::rigor::window::CumulativeIntegrals;
@@ -157,8 +157,8 @@ fn search(
                 // estimate where one singular value dominates.
                 (norm_estimate_frobenius(&phi) + slack <= target
                     || ((!small || maybe_below_product(&phi.mid, &mut v, target))
-                        && norm_estimate(&phi) + slack <= target))
-                    .then_some(phi)
+                        && norm_below(&phi, target - slack)))
+                .then_some(phi)
             } else {
                 None
             };

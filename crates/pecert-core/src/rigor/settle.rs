@@ -44,7 +44,7 @@ use super::chain::segment_part_factors;
 use super::eigen::{float_extremes_lower, sym_eigen};
 use nalgebra::DMatrix;
 
-use super::cholesky::{prove_pd_float, prove_pd_shifted};
+use super::cholesky::{float_cholesky, prove_pd_float, prove_pd_shifted};
 use super::mr::{add_up, gamma, spacing, up, MrMatrix, NonNegMr, ETA, U};
 use super::scalar::point;
 use super::window::CumulativeIntegrals;
@@ -482,6 +482,27 @@ pub fn norm_estimate(phi: &NonNegMr) -> f64 {
         .sqrt()
 }
 
+/// Float test `‖M P‖₂ < t` on the midpoint `M` (a proposal, as [`norm_estimate`] `< t`
+/// decides it): `t²I − (MP)ᵀ(MP) ≻ 0` by a float Cholesky ([`float_cholesky`]), a third of
+/// the work of the tridiagonalisation behind [`norm_estimate`], which the settling-time
+/// search otherwise ran once per settled cell (its estimate was only compared with `t`).
+/// False for `t ≤ 0` or non-finite `t`.
+pub fn norm_below(phi: &NonNegMr, t: f64) -> bool {
+    if !(t > 0.0 && t.is_finite()) {
+        return false;
+    }
+    let c = centred_mid(phi);
+    let g = c.transpose() * &c;
+    let n = g.nrows();
+    let t2 = t * t;
+    // Row-major t²I − G, of which the lower triangle is read (as `norm_estimate` reads G).
+    let mut l: Vec<f64> = (0..n * n).map(|k| -g[(k / n, k % n)]).collect();
+    for i in 0..n {
+        l[i * n + i] += t2;
+    }
+    float_cholesky(&mut l, n).is_ok()
+}
+
 /// Float `‖M P‖_F` from the midpoint `M` (a proposal): an upper estimate of
 /// [`norm_estimate`]'s `‖M P‖₂` at `O(n²)` instead of `O(n³)`, and nearly equal to it when one
 /// singular value dominates (long products).
@@ -828,6 +849,44 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// `norm_below(Φ, t)` is `‖M P‖₂ < t` for the midpoint `M`: against nalgebra's singular
+    /// values of `M P` (an SVD, independent of the Cholesky test), `t` one part in 10⁹ either
+    /// side of the norm, for products of held factors and for random non-negative matrices.
+    #[test]
+    fn norm_below_is_the_singular_value_test() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for case in 0..40 {
+            let n = rng.gen_range(2..31);
+            let mid = if case % 2 == 0 {
+                let mut enc = NonNegMr::identity(n);
+                for _ in 0..rng.gen_range(1..30) {
+                    let (_, li) = laplacian(&mut rng, n);
+                    let t: f64 = rng.gen_range(0.01..0.3);
+                    enc = held_factor(&li, iv(t, t)).mul(&enc);
+                }
+                enc.mid
+            } else {
+                DMatrix::from_fn(n, n, |_, _| rng.gen_range(0.0..1.0))
+            };
+            let mean = DMatrix::from_fn(n, n, |i, _| mid.row(i).sum() / n as f64);
+            let sigma = (&mid - mean).singular_values().max();
+            let phi = NonNegMr {
+                mid,
+                rel: 0.0,
+                abs: 0.0,
+            };
+            assert!(
+                norm_below(&phi, sigma * (1.0 + 1e-9)),
+                "case {case}: n = {n}"
+            );
+            assert!(
+                !norm_below(&phi, sigma * (1.0 - 1e-9)),
+                "case {case}: n = {n}"
+            );
+            assert!(!norm_below(&phi, 0.0) && !norm_below(&phi, f64::NAN));
         }
     }
 }
