@@ -841,11 +841,15 @@ impl<'a> Search<'a> {
             period_extremes: None,
         };
         if self.sig.period.is_some() {
-            let last = self.sig.bands.len() - 1;
             t.gramian(self.sig.total(0), &mut self.mat);
-            let lo = float_extremes_lower(&self.mat, p, true, false).0;
-            t.gramian(self.sig.total(last), &mut self.mat);
-            let hi = float_extremes_lower(&self.mat, p, false, true).1;
+            // One signal: both ends from one tridiagonal form (the same floats as apart).
+            let (lo, hi) = if self.sig.banded() {
+                let lo = float_extremes_lower(&self.mat, p, true, false).0;
+                t.gramian(self.sig.total(1), &mut self.mat);
+                (lo, float_extremes_lower(&self.mat, p, false, true).1)
+            } else {
+                float_extremes_lower(&self.mat, p, true, true)
+            };
             t.period_extremes = Some((lo, hi));
         }
         t
