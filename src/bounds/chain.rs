@@ -527,16 +527,23 @@ fn prove_witness(
         }
         // AᵀP_jA enclosed once for every ρ tried.
         let c = Congruence::new(&pieces[j - 1], &pi[j % n]);
+        let q = &pi[j - 1];
         let rho = match eps {
-            None => prove_factor(est, |rho| c.prove_below(&pi[j - 1], rho).is_ok())?,
+            None => prove_factor(
+                est,
+                |rho| c.prove_below_fast(q, rho),
+                |rho| c.prove_below(q, rho).is_ok(),
+            )?,
             Some(eps) => {
                 // A band: ρ_j = ρ_c + √(c₂,ⱼ/c₁,ⱼ₋₁)·ε_j (rigor::chain::prove_chain_centred).
                 let (a1, a2) = (c1[j - 1], c2[j % n]);
                 let est = est + (a2 / a1).sqrt() * eps[j - 1];
-                prove_factor(est, |rho| {
-                    centred_rho(rho, eps[j - 1], a1, a2)
-                        .is_some_and(|rc| c.prove_below(&pi[j - 1], rc).is_ok())
-                })?
+                let centred = |rho| centred_rho(rho, eps[j - 1], a1, a2);
+                prove_factor(
+                    est,
+                    |rho| centred(rho).is_some_and(|rc| c.prove_below_fast(q, rc)),
+                    |rho| centred(rho).is_some_and(|rc| c.prove_below(q, rc).is_ok()),
+                )?
             }
         };
         rhos.push(rho);
@@ -559,7 +566,67 @@ fn prove_witness(
     Some((witness, rate, constant))
 }
 
-/// Smallest proved `est·(1 + 4^i·10⁻¹²)`, `i < 20` (a piece's factor may exceed 1).
-fn prove_factor(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
-    super::transition::prove_factor_below(est, f64::INFINITY, proves)
+/// Smallest proved `est·(1 + 4^i·10⁻¹²)`, `i < 20` (a piece's factor may exceed 1), by
+/// `full`; `fast` is a cheaper test that proves no more than `full` (Rump's test alone).
+///
+/// The rungs are tried with `fast` first, up to the first it proves (`i_f`); `full` is then
+/// tried downwards from `i_f − 1` while it proves, so the answer is the smallest rung `full`
+/// proves whenever provability rises with `ρ` (it does in exact arithmetic: `ρ²Q − C` grows
+/// with `ρ`), and every rung returned is proved by `full` or `fast`. On tier2 the first rung
+/// `full` proves was the 5th to 10th; each failed `full` costs two interval Cholesky
+/// factorisations (and, once per piece, the interval products), and now about one failure
+/// per piece does. When `fast` proves no rung, `full` climbs the rungs as before.
+fn prove_factor(est: f64, fast: impl Fn(f64) -> bool, full: impl Fn(f64) -> bool) -> Option<f64> {
+    let rung = |i: i32| est * (1.0 + 1e-12 * 4f64.powi(i));
+    let Some(top) = (0..20).find(|&i| {
+        let rho = rung(i);
+        rho > 0.0 && rho.is_finite() && fast(rho)
+    }) else {
+        return super::transition::prove_factor_below(est, f64::INFINITY, full);
+    };
+    let mut best = top;
+    while best > 0 && full(rung(best - 1)) {
+        best -= 1;
+    }
+    Some(rung(best))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast-first ladder returns the rung the plain ladder of `full` returns, for every
+    /// threshold of a monotone `full` and every `fast` that proves no more than it (from the
+    /// same rung, a later one, or none), and tries `full` at most once where it fails when
+    /// `fast` proves a rung.
+    #[test]
+    fn fast_first_ladder_is_the_plain_ladder() {
+        let est = 0.73;
+        let rung = |i: i32| est * (1.0 + 1e-12 * 4f64.powi(i));
+        for need in 0..22 {
+            // `full` proves ρ from rung `need` on (none when `need` ≥ 20).
+            let full = |rho: f64| need < 20 && rho >= rung(need);
+            let plain = super::super::transition::prove_factor_below(est, f64::INFINITY, full);
+            for lag in [0, 1, 3, 25] {
+                let fast = |rho: f64| need + lag < 20 && rho >= rung(need + lag);
+                let failures = std::cell::Cell::new(0);
+                let counted = |rho: f64| {
+                    let ok = full(rho);
+                    if !ok {
+                        failures.set(failures.get() + 1);
+                    }
+                    ok
+                };
+                let got = prove_factor(est, fast, counted);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    plain.map(f64::to_bits),
+                    "need {need}, lag {lag}"
+                );
+                if need + lag < 20 {
+                    assert!(failures.get() <= 1, "need {need}, lag {lag}");
+                }
+            }
+        }
+    }
 }

@@ -15,7 +15,7 @@ use inari::Interval;
 
 use crate::model::{Graph, TreeCoords};
 
-use super::cholesky::{prove_positive_definite, PdFailure};
+use super::cholesky::{prove_positive_definite, prove_positive_definite_fast, PdFailure};
 use rayon::prelude::*;
 
 use super::expm::{held_factor, product_doubly_stochastic};
@@ -310,6 +310,14 @@ impl<'a> Congruence<'a> {
                 .get_or_init(|| self.a.transpose().mul(&self.p.mul(self.a)));
             prove_positive_definite(&q2.sub(c))
         })
+    }
+
+    /// [`Congruence::prove_below`]'s first test alone: Rump's fast test of `ρ²q − C` for the
+    /// float-GEMM enclosure `C` (no interval Cholesky, no interval products). It proves what
+    /// it accepts, and accepts no more than `prove_below` does.
+    pub fn prove_below_fast(&self, q: &IMatrix, rho: f64) -> bool {
+        let q2 = q.scale(point(rho).sqr());
+        prove_positive_definite_fast(&q2.sub(&self.fast)).is_ok()
     }
 }
 
