@@ -577,8 +577,9 @@ fn prove_witness(
 /// factorisations (and, once per piece, the interval products), and now about one failure
 /// per piece does. When `fast` proves no rung, `full` climbs the rungs as before.
 fn prove_factor(est: f64, fast: impl Fn(f64) -> bool, full: impl Fn(f64) -> bool) -> Option<f64> {
-    let rung = |i: i32| est * (1.0 + 1e-12 * 4f64.powi(i));
-    let Some(top) = (0..20).find(|&i| {
+    use super::transition::{ladder_rung, LADDER_RUNGS};
+    let rung = |i: i32| ladder_rung(est, i);
+    let Some(top) = (0..LADDER_RUNGS).find(|&i| {
         let rho = rung(i);
         rho > 0.0 && rho.is_finite() && fast(rho)
     }) else {

@@ -678,23 +678,30 @@ fn prove_rho(est: f64, proves: impl Fn(f64) -> bool) -> Option<f64> {
     prove_factor_below(est, 1.0, proves)
 }
 
-/// Smallest proved `ρ` among `est·(1 + 4^j·10⁻¹²)`, `j < 20`, each positive and below
-/// `limit` (a float proposal, then the caller's proof); `None` when none is proved.
+/// Rungs of the ladders of [`prove_factor_below`]: `i < LADDER_RUNGS`.
+pub(crate) const LADDER_RUNGS: i32 = 20;
+
+/// Rung `i` of the `ρ` ladder over a float proposal `est`: `est·(1 + 4^i·10⁻¹²)` (`4^i` and
+/// its product with `10⁻¹²` are exact).
+pub(crate) fn ladder_rung(est: f64, i: i32) -> f64 {
+    est * (1.0 + 1e-12 * 4f64.powi(i))
+}
+
+/// Smallest proved `ρ` among the rungs [`ladder_rung`]`(est, j)`, `j < 20`, each positive
+/// and below `limit` (a float proposal, then the caller's proof); `None` when none is proved.
 pub(crate) fn prove_factor_below(
     est: f64,
     limit: f64,
     proves: impl Fn(f64) -> bool,
 ) -> Option<f64> {
-    let mut f = 1e-12;
-    for _ in 0..20 {
-        let rho = est * (1.0 + f);
+    for i in 0..LADDER_RUNGS {
+        let rho = ladder_rung(est, i);
         if rho >= limit {
             return None;
         }
         if rho > 0.0 && proves(rho) {
             return Some(rho);
         }
-        f *= 4.0;
     }
     None
 }

@@ -41,7 +41,7 @@ use inari::Interval;
 use crate::model::Graph;
 
 use super::chain::segment_part_factors;
-use super::eigen::{float_extremes_lower, sym_eigen};
+use super::eigen::sym_eigen;
 use nalgebra::DMatrix;
 
 use super::cholesky::{float_cholesky, prove_pd_float, prove_pd_shifted};
@@ -469,24 +469,11 @@ pub fn proves_above(phi: &NonNegMr, eps: f64, z: &[f64]) -> bool {
     lhs.inf() > rhs.sup()
 }
 
-/// Float estimate of `‖Φ‖₂` on `1⊥` from the midpoint `M` (a proposal): `σ_max(M P)`,
-/// `P = I − 11ᵀ/n`, from the largest eigenvalue of `(MP)ᵀ(MP)`.
-pub fn norm_estimate(phi: &NonNegMr) -> f64 {
-    let c = centred_mid(phi);
-    let g = c.transpose() * &c;
-    let n = g.nrows();
-    let rows: Vec<f64> = (0..n * n).map(|k| g[(k / n, k % n)]).collect();
-    float_extremes_lower(&rows, n, false, true)
-        .1
-        .max(0.0)
-        .sqrt()
-}
-
-/// Float test `‖M P‖₂ < t` on the midpoint `M` (a proposal, as [`norm_estimate`] `< t`
-/// decides it): `t²I − (MP)ᵀ(MP) ≻ 0` by a float Cholesky ([`float_cholesky`]), a third of
-/// the work of the tridiagonalisation behind [`norm_estimate`], which the settling-time
-/// search otherwise ran once per settled cell (its estimate was only compared with `t`).
-/// False for `t ≤ 0` or non-finite `t`.
+/// Float test `‖M P‖₂ < t` on the midpoint `M` of `phi`, `P = I − 11ᵀ/n` (a proposal):
+/// `t²I − (MP)ᵀ(MP) ≻ 0` by a float Cholesky ([`float_cholesky`]). The settling-time search
+/// used to compare a spectral estimate (a tridiagonalisation of `(MP)ᵀ(MP)`) with `t`; the
+/// Cholesky decides the same comparison for a third of the work. False for `t ≤ 0` or
+/// non-finite `t`.
 pub fn norm_below(phi: &NonNegMr, t: f64) -> bool {
     if !(t > 0.0 && t.is_finite()) {
         return false;
@@ -495,7 +482,7 @@ pub fn norm_below(phi: &NonNegMr, t: f64) -> bool {
     let g = c.transpose() * &c;
     let n = g.nrows();
     let t2 = t * t;
-    // Row-major t²I − G, of which the lower triangle is read (as `norm_estimate` reads G).
+    // Row-major t²I − G, of which the lower triangle is read.
     let mut l: Vec<f64> = (0..n * n).map(|k| -g[(k / n, k % n)]).collect();
     for i in 0..n {
         l[i * n + i] += t2;
@@ -503,8 +490,8 @@ pub fn norm_below(phi: &NonNegMr, t: f64) -> bool {
     float_cholesky(&mut l, n).is_ok()
 }
 
-/// Float `‖M P‖_F` from the midpoint `M` (a proposal): an upper estimate of
-/// [`norm_estimate`]'s `‖M P‖₂` at `O(n²)` instead of `O(n³)`, and nearly equal to it when one
+/// Float `‖M P‖_F` from the midpoint `M` (a proposal): an upper estimate of `‖M P‖₂`
+/// ([`norm_below`]) at `O(n²)` instead of `O(n³)`, and nearly equal to it when one
 /// singular value dominates (long products).
 pub fn norm_estimate_frobenius(phi: &NonNegMr) -> f64 {
     // The entries of `centred_mid` in its order (column-major), without forming it: the row
